@@ -1,0 +1,39 @@
+# pfr: top-level build (host tools, native firmware, tests). The Cortex-M3 image is built separately
+# with cmake/arm-none-eabi.cmake (see `make firmware`).
+# SPDX-License-Identifier: MIT
+cmake_minimum_required(VERSION 3.20)
+project(pfr LANGUAGES C CXX)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(PFR_WERROR "Treat warnings as errors" ON)
+option(PFR_SANITIZE "Build tests with -fsanitize=undefined,address" OFF)
+include(cmake/pfr.cmake)
+
+if(CMAKE_CROSSCOMPILING)
+  # Cortex-M3 image: only the firmware.
+  add_subdirectory(firmware)
+  return()
+endif()
+
+include(CTest)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(GTest REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(muparser REQUIRED)
+pfr_find_opencv()
+
+add_subdirectory(lcmtypes)
+add_subdirectory(firmware)
+add_subdirectory(host)
+add_subdirectory(tests)

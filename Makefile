@@ -1,0 +1,38 @@
+# pfr: the one entry point. `make demo`, `make test`, `make firmware`, `make bench`; drives CMake.
+# SPDX-License-Identifier: MIT
+BUILD ?= build
+JOBS ?= $(shell nproc)
+CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=RelWithDebInfo
+.PHONY: all deps build firmware test bench demo format clean
+
+all: build
+
+deps:
+	@tools/install-deps.sh
+
+$(BUILD)/build.ninja: | deps
+	cmake -S . -B $(BUILD) -G Ninja $(CMAKE_FLAGS)
+
+build: deps $(BUILD)/build.ninja
+	cmake --build $(BUILD) -j $(JOBS)
+
+firmware: deps
+	cmake -S . -B $(BUILD)/arm -G Ninja -DCMAKE_TOOLCHAIN_FILE=$(CURDIR)/cmake/arm-none-eabi.cmake \
+	  -DCMAKE_BUILD_TYPE=MinSizeRel
+	cmake --build $(BUILD)/arm -j $(JOBS)
+	@arm-none-eabi-size $(BUILD)/arm/pfr-fw.elf
+
+test: build firmware
+	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+
+bench: build
+	tools/bench.sh $(BUILD)
+
+demo: build
+	tools/netns-run $(BUILD)/bin/pfr run circle --mode hil --out out/demo
+
+format:
+	git ls-files '*.c' '*.h' '*.cpp' '*.hpp' | xargs clang-format -i
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,89 @@
+/* Fixed-point arithmetic for the firmware core: Q15.16 (q16_t) and helpers, integer only. */
+/* SPDX-License-Identifier: MIT */
+#ifndef PFR_FIX_H
+#define PFR_FIX_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+/*
+ * Formats (one typedef, one prefix each; see STYLE.md):
+ *   q16_t  Q15.16 in int32_t: value = raw / 2^16. Range [-32768, 32768 - 2^-16], LSB 1.53e-5.
+ *          Used for every physical quantity on the API: positions (rad), velocities (rad/s),
+ *          voltages (V), gains (K, K1, K2, KM).
+ *   q32_t  Q31.32 in int64_t: value = raw / 2^32. For per-tick constants that are much smaller than
+ *          one LSB of q16 (tick length T in s, KM*T); only ever multiplied by a q16, see q16_mul_q32.
+ *
+ * Rounding: every operation rounds to nearest, ties away from zero, unless its name says
+ * otherwise. Saturating variants clamp to [Q16_MIN, Q16_MAX]; the plain ones are only used where a
+ * comment shows the result is in range. No value is reserved as an error sentinel.
+ */
+typedef int32_t q16_t;
+typedef int64_t q32_t;
+
+#define Q16_ONE ((q16_t)0x00010000)
+#define Q16_MAX ((q16_t)INT32_MAX)
+#define Q16_MIN ((q16_t)INT32_MIN)
+#define Q16_FRAC_BITS 16
+#define Q32_ONE ((q32_t)1 << 32)
+
+/* Compile-time q16 of the positive ratio n/d, rounded (e.g. Q16_RATIO(5929, 100) = 59.29). */
+#define Q16_RATIO(n, d) ((q16_t)((((int64_t)(n) * 65536) + ((d) / 2)) / (d)))
+
+/* Clamp a 64-bit intermediate into q16 range. */
+static inline q16_t q16_sat64(int64_t v) {
+    if (v > (int64_t)Q16_MAX) {
+        return Q16_MAX;
+    }
+    if (v < (int64_t)Q16_MIN) {
+        return Q16_MIN;
+    }
+    return (q16_t)v;
+}
+
+/* Arithmetic shift right by s with rounding to nearest, ties away from zero. s in [1, 62].
+ * |v| must be below 2^63 - 2^(s-1), which every caller's bound guarantees. */
+static inline int64_t fix_rshift_round(int64_t v, unsigned s) {
+    const int64_t half = (int64_t)1 << (s - 1u);
+    if (v >= 0) {
+        return (v + half) >> s;
+    }
+    return -((-v + half) >> s);
+}
+
+static inline q16_t q16_from_int(int32_t i) { return q16_sat64((int64_t)i * Q16_ONE); }
+
+static inline q16_t q16_add_sat(q16_t a, q16_t b) { return q16_sat64((int64_t)a + (int64_t)b); }
+static inline q16_t q16_sub_sat(q16_t a, q16_t b) { return q16_sat64((int64_t)a - (int64_t)b); }
+
+static inline q16_t q16_abs_sat(q16_t a) {
+    return (a == Q16_MIN) ? Q16_MAX : (a < 0 ? -a : a);
+}
+
+/* a*b, rounded, saturated. The 64-bit product of two int32 cannot overflow. */
+static inline q16_t q16_mul_sat(q16_t a, q16_t b) {
+    return q16_sat64(fix_rshift_round((int64_t)a * (int64_t)b, 16u));
+}
+
+/* a/b, rounded, saturated; b == 0 gives Q16_MAX or Q16_MIN by the sign of a (0/0 gives 0). */
+q16_t q16_div_sat(q16_t a, q16_t b);
+
+/* a (q16) times c (q32), rounded to q16, saturated. The 64-bit product must not overflow: each
+ * caller shows |a| * |c| < 2^62 for its quantities (host-side conversions live in
+ * host/include/pfr/common/fixq.hpp, never here: the core has no floating point). */
+static inline q16_t q16_mul_q32(q16_t a, q32_t c) {
+    return q16_sat64(fix_rshift_round((int64_t)a * c, 32u));
+}
+
+/* Square root of a non-negative q16, rounded to nearest q16 (exact: the result r minimises
+ * |r - sqrt(a)| over all q16). Negative input gives 0. */
+q16_t q16_sqrt(q16_t a);
+
+/* floor(sqrt(v)) for a 64-bit unsigned integer, exact. */
+uint32_t fix_isqrt64(uint64_t v);
+
+/* floor(a*b/c) for unsigned a (64-bit), b and c (32-bit, c != 0), with an exact 96-bit
+ * intermediate; saturates to UINT64_MAX when the quotient does not fit. */
+uint64_t fix_muldiv_u64(uint64_t a, uint32_t b, uint32_t c);
+
+#endif

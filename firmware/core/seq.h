@@ -1,0 +1,79 @@
+/* Waypoint sequencer: bounded FIFO, position/velocity method, STEP/RAMP excitation, advance reports. */
+/* SPDX-License-Identifier: MIT */
+#ifndef PFR_SEQ_H
+#define PFR_SEQ_H
+
+#include <stdbool.h>
+#include <stdint.h>
+#include "config.h"
+#include "fix.h"
+
+typedef enum {
+    SEQ_IDLE = 0,    /* configured, not started: holds the initial reference */
+    SEQ_RUNNING = 1, /* executing waypoints */
+    SEQ_DONE = 2,    /* last waypoint (after end of path) completed: holds it */
+    SEQ_FAULT = 3    /* stopped; see seq_fault_t; drive is 0 V */
+} seq_state_t;
+
+typedef enum {
+    SEQ_FAULT_NONE = 0,
+    SEQ_FAULT_BAD_CONFIG = 1,     /* ctl_init rejected the configuration */
+    SEQ_FAULT_WAYPOINT_RANGE = 2, /* a pushed waypoint exceeds pos_limit */
+    SEQ_FAULT_FIFO_OVERFLOW = 3,  /* a push into a full FIFO (the host broke flow control) */
+    SEQ_FAULT_SENSOR_RANGE = 4,   /* a measured position exceeds pos_limit */
+    SEQ_FAULT_EXTERNAL = 5        /* raised by the application (e.g. watchdog) */
+} seq_fault_t;
+
+typedef enum { SEQ_OK = 0, SEQ_ERR_FULL = 1, SEQ_ERR_RANGE = 2, SEQ_ERR_STATE = 3 } seq_status_t;
+
+/* Per-joint RAMP generator: exact integer line from `from` to `to` over n ticks (Bresenham). */
+typedef struct {
+    q16_t ref;     /* current reference, rad */
+    int32_t q;     /* whole LSBs added per tick */
+    int32_t r;     /* |remainder| of delta / n */
+    int32_t acc;   /* remainder accumulator, 0..n-1 */
+    int32_t dir;   /* +1 or -1: sign of the remainder steps */
+} seq_ramp_t;
+
+typedef struct {
+    /* FIFO of waypoints in motor radians; head is the next one to execute. */
+    q16_t fifo[SEQ_FIFO_LEN][CTL_MAX_JOINTS];
+    uint32_t head, count;
+    uint32_t pushed;        /* waypoints accepted so far: the index the next push gets */
+    bool end_of_path;       /* no more waypoints will come */
+    /* Active waypoint. */
+    q16_t target[CTL_MAX_JOINTS];
+    uint32_t active;        /* index of the active waypoint; SEQ_NONE before the first */
+    uint32_t elapsed;       /* ticks the active waypoint has been applied for */
+    bool waiting;           /* the active waypoint completed; waiting for the next one */
+    seq_ramp_t ramp[CTL_MAX_JOINTS];
+    seq_state_t state;
+    seq_fault_t fault;
+    uint32_t underruns;     /* ticks spent waiting on an empty FIFO */
+    /* Copy of the settings it needs. */
+    uint32_t num_joints, method, excitation, tv_ticks, tstep_ticks;
+    q16_t valmin, pos_limit;
+} seq_t;
+
+#define SEQ_NONE UINT32_MAX
+
+/* Result of one sequencer step. */
+typedef struct {
+    uint32_t done_first;  /* first waypoint index completed this tick */
+    uint32_t done_count;  /* how many completed this tick (in order), usually 0 or 1 */
+    bool underrun;        /* active waypoint completed but the FIFO is empty (not end of path) */
+} seq_events_t;
+
+void seq_init(seq_t *s, const ctl_config_t *cfg, const q16_t *initial);
+seq_status_t seq_push(seq_t *s, const q16_t *wp);
+void seq_end_of_path(seq_t *s);
+uint32_t seq_free(const seq_t *s);
+void seq_start(seq_t *s);
+void seq_set_fault(seq_t *s, seq_fault_t why);
+
+/* One sequencer tick. abs_err[j] = |R - C| of each joint against the current reference (the
+ * position method's test). Advances as the method says and writes this tick's reference per joint
+ * into ref[]. */
+void seq_step(seq_t *s, const q16_t *abs_err, q16_t *ref, seq_events_t *ev);
+
+#endif

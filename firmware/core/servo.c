@@ -1,0 +1,2 @@
+/* placeholder while the core is written */
+#include "servo.h"

@@ -1,0 +1,32 @@
+# LCM message types (package pfr): C and C++ code generated into the build tree by lcm-gen.
+# SPDX-License-Identifier: MIT
+file(GLOB PFR_LCM_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
+if(NOT PFR_LCM_FILES)
+  return()
+endif()
+find_program(LCM_GEN lcm-gen REQUIRED)
+set(gen ${CMAKE_CURRENT_BINARY_DIR}/gen)
+set(c_srcs)
+set(hpps)
+foreach(f ${PFR_LCM_FILES})
+  get_filename_component(n ${f} NAME_WE)
+  list(APPEND c_srcs ${gen}/c/pfr_${n}.c)
+  list(APPEND hpps ${gen}/cpp/pfr/${n}.hpp)
+endforeach()
+add_custom_command(
+  OUTPUT ${c_srcs} ${hpps}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}/c ${gen}/cpp
+  COMMAND ${LCM_GEN} --quiet -c --c-cpath ${gen}/c --c-hpath ${gen}/c ${PFR_LCM_FILES}
+  COMMAND ${LCM_GEN} --quiet -x --cpp-hpath ${gen}/cpp ${PFR_LCM_FILES}
+  DEPENDS ${PFR_LCM_FILES}
+  COMMENT "lcm-gen: pfr messages")
+# C encoding (used by the firmware's host port; the board port reuses the same sources).
+add_library(pfr_lcmtypes_c STATIC ${c_srcs})
+target_include_directories(pfr_lcmtypes_c PUBLIC ${gen}/c)
+target_link_libraries(pfr_lcmtypes_c PUBLIC PkgConfig::LCM)
+# C++ headers for the host.
+add_custom_target(pfr_lcmtypes_cpp_gen DEPENDS ${hpps})
+add_library(pfr_lcmtypes_cpp INTERFACE)
+add_dependencies(pfr_lcmtypes_cpp pfr_lcmtypes_cpp_gen)
+target_include_directories(pfr_lcmtypes_cpp SYSTEM INTERFACE ${gen}/cpp)
+target_link_libraries(pfr_lcmtypes_cpp INTERFACE PkgConfig::LCM)
