@@ -5,7 +5,7 @@ add_library(pfr_fw_core STATIC
 target_include_directories(pfr_fw_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
 pfr_c_target(pfr_fw_core)
 
-pfr_add_children(${CMAKE_CURRENT_SOURCE_DIR}/app)
+add_subdirectory(app)
 if(CMAKE_CROSSCOMPILING)
   add_subdirectory(port/lm3s6965)
 else()

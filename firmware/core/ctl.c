@@ -1,2 +1,114 @@
-/* placeholder while the core is written */
+/* The controller: validates the configuration, then runs N joint servos and the sequencer per tick.
+ */
+/* SPDX-License-Identifier: MIT */
 #include "ctl.h"
+
+#include <string.h>
+
+static ctl_status_t validate(const ctl_config_t *cfg) {
+    if (cfg->version != CTL_CONFIG_VERSION) {
+        return CTL_ERR_VERSION;
+    }
+    if (cfg->num_joints < 1u || cfg->num_joints > CTL_MAX_JOINTS) {
+        return CTL_ERR_JOINTS;
+    }
+    if (cfg->tick_ns < 1000u || cfg->tick_ns > 1000000u || cfg->sample_divider < 1u ||
+        cfg->sample_divider > 10000u) {
+        return CTL_ERR_TICK;
+    }
+    /* pos_limit <= 16000 rad keeps every difference of two positions inside int32. */
+    if (cfg->method > (uint32_t)SEQ_METHOD_VELOCITY || cfg->excitation > (uint32_t)SEQ_EXC_RAMP ||
+        cfg->tv_ticks < 1u || cfg->tv_ticks > 0x7FFFFFFFu || cfg->tstep_ticks < 1u ||
+        cfg->valmin <= 0 || cfg->pos_limit <= 0 || cfg->pos_limit > 16000 * Q16_ONE) {
+        return CTL_ERR_SEQ;
+    }
+    return CTL_OK;
+}
+
+ctl_status_t ctl_init(ctl_t *c, const ctl_config_t *cfg, const q16_t *initial) {
+    memset(c, 0, sizeof(*c));
+    c->cfg = *cfg;
+    ctl_status_t st = validate(cfg);
+    for (uint32_t j = 0; st == CTL_OK && j < cfg->num_joints; j++) {
+        if (!servo_consts_init(&c->k[j], &cfg->joint[j], cfg)) {
+            st = CTL_ERR_GAIN;
+        } else if (initial[j] > cfg->pos_limit || initial[j] < -cfg->pos_limit) {
+            st = CTL_ERR_SEQ;
+        }
+    }
+    if (st != CTL_OK) {
+        c->cfg.num_joints = 0u; /* nothing runs; ctl_tick drives nothing */
+        c->seq.state = SEQ_FAULT;
+        c->seq.fault = SEQ_FAULT_BAD_CONFIG;
+        return st;
+    }
+    for (uint32_t j = 0; j < cfg->num_joints; j++) {
+        servo_reset(&c->servo[j], &c->k[j], cfg->joint[j].km, initial[j], 0);
+    }
+    seq_init(&c->seq, cfg, initial);
+    return CTL_OK;
+}
+
+seq_status_t ctl_push_waypoint(ctl_t *c, const q16_t *wp) {
+    return seq_push(&c->seq, wp);
+}
+void ctl_end_of_path(ctl_t *c) {
+    seq_end_of_path(&c->seq);
+}
+uint32_t ctl_fifo_free(const ctl_t *c) {
+    return seq_free(&c->seq);
+}
+void ctl_start(ctl_t *c) {
+    seq_start(&c->seq);
+}
+void ctl_fault(ctl_t *c, seq_fault_t why) {
+    seq_set_fault(&c->seq, why);
+}
+
+void ctl_tick(ctl_t *c, const ctl_input_t *in, ctl_output_t *out) {
+    const uint32_t nj = c->cfg.num_joints;
+    memset(out, 0, sizeof(*out));
+    out->tick = c->tick;
+
+    for (uint32_t j = 0; j < nj && c->seq.state != SEQ_FAULT; j++) {
+        if (in->pos[j] > c->cfg.pos_limit || in->pos[j] < -c->cfg.pos_limit) {
+            seq_set_fault(&c->seq, SEQ_FAULT_SENSOR_RANGE);
+        }
+    }
+
+    if (c->seq.state == SEQ_FAULT) {
+        /* Drive off. Keep the model on the measured state so nothing jumps if the app resumes. */
+        for (uint32_t j = 0; j < nj; j++) {
+            c->servo[j].c = in->pos[j];
+            c->servo[j].cd = in->vel[j];
+            c->servo[j].v = 0;
+            out->ref[j] = c->seq.ramp[j].ref;
+            out->model_pos[j] = in->pos[j];
+        }
+    } else {
+        const bool sample = (c->tick % c->cfg.sample_divider) == 0u;
+        q16_t abs_err[CTL_MAX_JOINTS];
+        for (uint32_t j = 0; j < nj; j++) {
+            if (sample) {
+                servo_sample(&c->servo[j], &c->k[j], in->pos[j], in->vel[j]);
+            }
+            abs_err[j] = q16_abs_sat(servo_error(&c->servo[j], c->seq.ramp[j].ref));
+        }
+        seq_events_t ev;
+        seq_step(&c->seq, abs_err, out->ref, &ev);
+        for (uint32_t j = 0; j < nj; j++) {
+            servo_out_t so;
+            servo_drive(&c->servo[j], &c->k[j], out->ref[j], &so);
+            out->volt[j] = so.v;
+            out->err[j] = so.e;
+            out->model_pos[j] = c->servo[j].c;
+        }
+        out->done_first = ev.done_first;
+        out->done_count = ev.done_count;
+        out->underrun = ev.underrun;
+    }
+    out->wp_index = c->seq.active;
+    out->state = (uint32_t)c->seq.state;
+    out->fault = (uint32_t)c->seq.fault;
+    c->tick++;
+}

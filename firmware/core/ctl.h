@@ -34,9 +34,9 @@ typedef struct {
     uint32_t wp_index;               /* active waypoint index, SEQ_NONE before the first */
     uint32_t done_first;             /* waypoints completed this tick: [done_first, +done_count) */
     uint32_t done_count;
-    uint32_t state;                  /* seq_state_t */
-    uint32_t fault;                  /* seq_fault_t */
-    bool underrun;                   /* waiting on an empty FIFO this tick */
+    uint32_t state; /* seq_state_t */
+    uint32_t fault; /* seq_fault_t */
+    bool underrun;  /* waiting on an empty FIFO this tick */
 } ctl_output_t;
 
 typedef struct {

@@ -12,7 +12,8 @@
  *          Used for every physical quantity on the API: positions (rad), velocities (rad/s),
  *          voltages (V), gains (K, K1, K2, KM).
  *   q32_t  Q31.32 in int64_t: value = raw / 2^32. For per-tick constants that are much smaller than
- *          one LSB of q16 (tick length T in s, KM*T); only ever multiplied by a q16, see q16_mul_q32.
+ *          one LSB of q16 (tick length T in s, KM*T); only ever multiplied by a q16, see
+ * q16_mul_q32.
  *
  * Rounding: every operation rounds to nearest, ties away from zero, unless its name says
  * otherwise. Saturating variants clamp to [Q16_MIN, Q16_MAX]; the plain ones are only used where a
@@ -28,7 +29,7 @@ typedef int64_t q32_t;
 #define Q32_ONE ((q32_t)1 << 32)
 
 /* Compile-time q16 of the positive ratio n/d, rounded (e.g. Q16_RATIO(5929, 100) = 59.29). */
-#define Q16_RATIO(n, d) ((q16_t)((((int64_t)(n) * 65536) + ((d) / 2)) / (d)))
+#define Q16_RATIO(n, d) ((q16_t)((((int64_t)(n)*65536) + ((d) / 2)) / (d)))
 
 /* Clamp a 64-bit intermediate into q16 range. */
 static inline q16_t q16_sat64(int64_t v) {
@@ -51,10 +52,16 @@ static inline int64_t fix_rshift_round(int64_t v, unsigned s) {
     return -((-v + half) >> s);
 }
 
-static inline q16_t q16_from_int(int32_t i) { return q16_sat64((int64_t)i * Q16_ONE); }
+static inline q16_t q16_from_int(int32_t i) {
+    return q16_sat64((int64_t)i * Q16_ONE);
+}
 
-static inline q16_t q16_add_sat(q16_t a, q16_t b) { return q16_sat64((int64_t)a + (int64_t)b); }
-static inline q16_t q16_sub_sat(q16_t a, q16_t b) { return q16_sat64((int64_t)a - (int64_t)b); }
+static inline q16_t q16_add_sat(q16_t a, q16_t b) {
+    return q16_sat64((int64_t)a + (int64_t)b);
+}
+static inline q16_t q16_sub_sat(q16_t a, q16_t b) {
+    return q16_sat64((int64_t)a - (int64_t)b);
+}
 
 static inline q16_t q16_abs_sat(q16_t a) {
     return (a == Q16_MIN) ? Q16_MAX : (a < 0 ? -a : a);

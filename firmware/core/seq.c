@@ -1,2 +1,194 @@
-/* placeholder while the core is written */
+/* Waypoint sequencer: FIFO, position/velocity method, STEP/RAMP excitation, advance reports. */
+/* SPDX-License-Identifier: MIT */
 #include "seq.h"
+
+#include <string.h>
+
+/*
+ * State machine (one seq_step per servo tick):
+ *
+ *   IDLE --seq_start--> RUNNING --last waypoint done and end_of_path--> DONE
+ *                        |   ^
+ *          active done,  |   | a waypoint arrives
+ *          FIFO empty    v   |
+ *                      (waiting: hold the reference, count underrun ticks)
+ *   any --seq_set_fault--> FAULT (drive 0 V)
+ *
+ * "Done" for the active waypoint:
+ *   position method: its ramp has finished and every joint's |E| < VALMIN (ROBSIM2T);
+ *   velocity method: it has been applied for tstep ticks (ROBSIM2V, "TIME >= (H+1)*TSTEP").
+ * A waypoint equal to the one just reached is done at once, in the same tick (the thesis inserts
+ * such repeats; NEXPT skips them), and reported like any other.
+ */
+
+void seq_init(seq_t *s, const ctl_config_t *cfg, const q16_t *initial) {
+    memset(s, 0, sizeof(*s));
+    s->num_joints = cfg->num_joints;
+    s->method = cfg->method;
+    s->excitation = cfg->excitation;
+    s->tv_ticks = cfg->tv_ticks;
+    s->tstep_ticks = cfg->tstep_ticks;
+    s->valmin = cfg->valmin;
+    s->pos_limit = cfg->pos_limit;
+    s->active = SEQ_NONE;
+    s->waiting = true; /* nothing active yet: take the first waypoint as soon as it runs */
+    s->state = SEQ_IDLE;
+    for (uint32_t j = 0; j < s->num_joints; j++) {
+        s->target[j] = initial[j];
+        s->ramp[j].ref = initial[j];
+    }
+}
+
+seq_status_t seq_push(seq_t *s, const q16_t *wp) {
+    if (s->state == SEQ_FAULT || s->state == SEQ_DONE || s->end_of_path) {
+        return SEQ_ERR_STATE;
+    }
+    if (s->count >= SEQ_FIFO_LEN) {
+        /* The host broke flow control: the waypoint would be lost, so the run cannot go on. */
+        seq_set_fault(s, SEQ_FAULT_FIFO_OVERFLOW);
+        return SEQ_ERR_FULL;
+    }
+    for (uint32_t j = 0; j < s->num_joints; j++) {
+        if (wp[j] > s->pos_limit || wp[j] < -s->pos_limit) {
+            seq_set_fault(s, SEQ_FAULT_WAYPOINT_RANGE);
+            return SEQ_ERR_RANGE;
+        }
+    }
+    uint32_t tail = s->head + s->count;
+    if (tail >= SEQ_FIFO_LEN) {
+        tail -= SEQ_FIFO_LEN;
+    }
+    memcpy(s->fifo[tail], wp, sizeof(q16_t) * s->num_joints);
+    s->count++;
+    s->pushed++;
+    return SEQ_OK;
+}
+
+void seq_end_of_path(seq_t *s) {
+    s->end_of_path = true;
+}
+
+uint32_t seq_free(const seq_t *s) {
+    return SEQ_FIFO_LEN - s->count;
+}
+
+void seq_start(seq_t *s) {
+    if (s->state == SEQ_IDLE) {
+        s->state = SEQ_RUNNING;
+    }
+}
+
+void seq_set_fault(seq_t *s, seq_fault_t why) {
+    if (s->state != SEQ_FAULT) {
+        s->state = SEQ_FAULT;
+        s->fault = why;
+    }
+}
+
+static void ramp_begin(seq_ramp_t *r, q16_t to, uint32_t n) {
+    const int32_t delta = to - r->ref; /* both within +-pos_limit < 2^23: no overflow */
+    r->n = n;
+    r->q = delta / (int32_t)n;
+    const int32_t rem = delta % (int32_t)n;
+    r->r = rem < 0 ? -rem : rem;
+    r->dir = rem < 0 ? -1 : 1;
+    r->acc = 0;
+    r->left = n;
+}
+
+static void ramp_tick(seq_ramp_t *r, q16_t target) {
+    if (r->left == 0u) {
+        return;
+    }
+    r->ref += r->q;
+    r->acc += (uint32_t)r->r;
+    if (r->acc >= r->n) {
+        r->acc -= r->n;
+        r->ref += r->dir;
+    }
+    if (--r->left == 0u) {
+        r->ref = target; /* exact by construction; this makes it evident */
+    }
+}
+
+static bool active_done(const seq_t *s, const q16_t *abs_err) {
+    if (s->method == (uint32_t)SEQ_METHOD_VELOCITY) {
+        return s->elapsed >= s->tstep_ticks;
+    }
+    for (uint32_t j = 0; j < s->num_joints; j++) {
+        if (s->ramp[j].left != 0u || abs_err[j] >= s->valmin) {
+            return false;
+        }
+    }
+    return true;
+}
+
+static bool same_as_target(const seq_t *s, const q16_t *wp) {
+    for (uint32_t j = 0; j < s->num_joints; j++) {
+        if (wp[j] != s->target[j]) {
+            return false;
+        }
+    }
+    return true;
+}
+
+static void note_done(seq_events_t *ev, uint32_t index) {
+    if (ev->done_count == 0u) {
+        ev->done_first = index;
+    }
+    ev->done_count++;
+}
+
+/* Takes waypoints from the FIFO until one that moves is applied, the FIFO is empty, or the path
+ * is over. Repeats of the current target are done at once. Bounded by SEQ_FIFO_LEN iterations. */
+static void take_next(seq_t *s, seq_events_t *ev) {
+    while (s->count > 0u) {
+        const q16_t *wp = s->fifo[s->head];
+        s->head = (s->head + 1u == SEQ_FIFO_LEN) ? 0u : s->head + 1u;
+        s->count--;
+        s->active = (s->active == SEQ_NONE) ? 0u : s->active + 1u;
+        if (same_as_target(s, wp)) {
+            note_done(ev, s->active);
+            continue;
+        }
+        const uint32_t n = (s->excitation == (uint32_t)SEQ_EXC_RAMP) ? s->tv_ticks : 1u;
+        for (uint32_t j = 0; j < s->num_joints; j++) {
+            s->target[j] = wp[j];
+            ramp_begin(&s->ramp[j], wp[j], n);
+        }
+        s->elapsed = 0u;
+        s->waiting = false;
+        return;
+    }
+    s->waiting = true;
+    if (s->end_of_path) {
+        s->state = SEQ_DONE;
+    } else {
+        ev->underrun = true;
+        s->underruns++;
+    }
+}
+
+void seq_step(seq_t *s, const q16_t *abs_err, q16_t *ref, seq_events_t *ev) {
+    ev->done_first = 0u;
+    ev->done_count = 0u;
+    ev->underrun = false;
+    if (s->state == SEQ_RUNNING) {
+        if (!s->waiting && active_done(s, abs_err)) {
+            note_done(ev, s->active);
+            s->waiting = true;
+        }
+        if (s->waiting) {
+            take_next(s, ev);
+        }
+        for (uint32_t j = 0; j < s->num_joints; j++) {
+            ramp_tick(&s->ramp[j], s->target[j]);
+        }
+        if (!s->waiting) {
+            s->elapsed++;
+        }
+    }
+    for (uint32_t j = 0; j < s->num_joints; j++) {
+        ref[j] = s->ramp[j].ref;
+    }
+}

@@ -1,4 +1,5 @@
-/* Waypoint sequencer: bounded FIFO, position/velocity method, STEP/RAMP excitation, advance reports. */
+/* Waypoint sequencer: bounded FIFO, position/velocity method, STEP/RAMP excitation, advance
+ * reports. */
 /* SPDX-License-Identifier: MIT */
 #ifndef PFR_SEQ_H
 #define PFR_SEQ_H
@@ -26,30 +27,34 @@ typedef enum {
 
 typedef enum { SEQ_OK = 0, SEQ_ERR_FULL = 1, SEQ_ERR_RANGE = 2, SEQ_ERR_STATE = 3 } seq_status_t;
 
-/* Per-joint RAMP generator: exact integer line from `from` to `to` over n ticks (Bresenham). */
+/* Per-joint RAMP generator: an exact integer line from the previous reference to the target over
+ * n ticks (Bresenham: whole LSBs per tick plus a remainder accumulator), so the last step lands
+ * exactly on the target without drift or a per-tick division. */
 typedef struct {
     q16_t ref;     /* current reference, rad */
-    int32_t q;     /* whole LSBs added per tick */
-    int32_t r;     /* |remainder| of delta / n */
-    int32_t acc;   /* remainder accumulator, 0..n-1 */
-    int32_t dir;   /* +1 or -1: sign of the remainder steps */
+    int32_t q;     /* whole LSBs added per tick: delta / n, truncated */
+    int32_t r;     /* |delta % n| */
+    int32_t dir;   /* sign of delta % n: the extra LSB's direction */
+    uint32_t n;    /* ramp length, ticks */
+    uint32_t acc;  /* remainder accumulator, 0..n-1 */
+    uint32_t left; /* ticks still to go; 0 once ref == target */
 } seq_ramp_t;
 
 typedef struct {
     /* FIFO of waypoints in motor radians; head is the next one to execute. */
     q16_t fifo[SEQ_FIFO_LEN][CTL_MAX_JOINTS];
     uint32_t head, count;
-    uint32_t pushed;        /* waypoints accepted so far: the index the next push gets */
-    bool end_of_path;       /* no more waypoints will come */
+    uint32_t pushed;  /* waypoints accepted so far: the index the next push gets */
+    bool end_of_path; /* no more waypoints will come */
     /* Active waypoint. */
     q16_t target[CTL_MAX_JOINTS];
-    uint32_t active;        /* index of the active waypoint; SEQ_NONE before the first */
-    uint32_t elapsed;       /* ticks the active waypoint has been applied for */
-    bool waiting;           /* the active waypoint completed; waiting for the next one */
+    uint32_t active;  /* index of the active waypoint; SEQ_NONE before the first */
+    uint32_t elapsed; /* ticks the active waypoint has been applied for */
+    bool waiting;     /* the active waypoint completed; waiting for the next one */
     seq_ramp_t ramp[CTL_MAX_JOINTS];
     seq_state_t state;
     seq_fault_t fault;
-    uint32_t underruns;     /* ticks spent waiting on an empty FIFO */
+    uint32_t underruns; /* ticks spent waiting on an empty FIFO */
     /* Copy of the settings it needs. */
     uint32_t num_joints, method, excitation, tv_ticks, tstep_ticks;
     q16_t valmin, pos_limit;
@@ -59,9 +64,9 @@ typedef struct {
 
 /* Result of one sequencer step. */
 typedef struct {
-    uint32_t done_first;  /* first waypoint index completed this tick */
-    uint32_t done_count;  /* how many completed this tick (in order), usually 0 or 1 */
-    bool underrun;        /* active waypoint completed but the FIFO is empty (not end of path) */
+    uint32_t done_first; /* first waypoint index completed this tick */
+    uint32_t done_count; /* how many completed this tick (in order), usually 0 or 1 */
+    bool underrun;       /* active waypoint completed but the FIFO is empty (not end of path) */
 } seq_events_t;
 
 void seq_init(seq_t *s, const ctl_config_t *cfg, const q16_t *initial);

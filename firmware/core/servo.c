@@ -1,2 +1,158 @@
-/* placeholder while the core is written */
+/* One joint of the thesis' servo (Ch. III.B, ROBSIM2T listing): integer-only, a few ops per tick.
+ */
+/* SPDX-License-Identifier: MIT */
 #include "servo.h"
+
+/*
+ * The switching curve. The model is a double integrator C'' = KM*V; with full drive VSAT it stops
+ * from speed C' in a distance C'^2 / (2*KM*VSAT). So the fastest approach that can still stop at R
+ * commands the velocity X' = sign(E) * A*K1 * sqrt(|E|), A = sqrt(2*KM*VSAT), K1 < 1 for margin:
+ *
+ *     C' (rad/s)
+ *      ^            .  X' = +A*K1*sqrt(E)        V = +VSAT below the curve (accelerate),
+ *      |        .                                V = -VSAT above it (brake);
+ *      |     .                                   K2 = 10000 makes the linear band around the
+ *      |   .                                     curve a few micro-rad/s wide: bang-bang.
+ *      | .
+ *   ---+-----------------------> E = R - C (rad)
+ *
+ * V = LIMIT(+-VSAT, K2*(X' - K*C')).
+ *
+ * Ranges and overflow (all q16 unless said; |x| means the largest magnitude over the configured
+ * ranges: positions <= 2*pi*16 ~ 100.5 rad, velocities <= 2000 rad/s, KM <= 1000, VSAT <= 200 V,
+ * tick <= 1 ms):
+ *   E        |R - C| <= 201 rad                       -> saturating subtract, fits q16
+ *   sqrt|E|  <= 14.2                                  -> q16_sqrt, exact rounding
+ *   A*K1     sqrt(2*1000*200) * K1 <= 633 * K1 (K1 <= 10) -> q16
+ *   X'       <= 6325*14.2 would overflow q16 only for K1 > 3.6: q16_mul_sat saturates
+ *   K*C'     q16_mul_sat (K <= 10)
+ *   K2*XE    int32*int32 -> int64 < 2^62, clamped to +-VSAT
+ *   dV'      V * KM*tick: |V| <= 200*2^16 < 2^24, KM*tick (q32) <= 1000*1e-3*2^32 = 2^32 -> < 2^56
+ *   dC       (C'0 + C'1) * tick/2: < 2^32 * 2^21 = 2^53
+ * Every rounding is to nearest; C' and C carry at most 1/2 LSB of rounding per tick, which the
+ * resync every T discards.
+ *
+ * Measured cost: see `make bench` (ctl_tick_ns for 3 joints on the host).
+ */
+
+static q16_t q16_clamp(int64_t v, q16_t lim) {
+    if (v > (int64_t)lim) {
+        return lim;
+    }
+    if (v < -(int64_t)lim) {
+        return -lim;
+    }
+    return (q16_t)v;
+}
+
+/* KM*tick in q32 for a q16 KM: km_raw * tick_ns * 2^16 / 1e9 (km_raw*tick_ns < 2^26 * 2^20). */
+static q32_t kmt_of(q16_t km, uint32_t tick_ns) {
+    const uint64_t a = (uint64_t)(uint32_t)km * tick_ns;
+    return (q32_t)fix_muldiv_u64(a, 65536u, 1000000000u);
+}
+
+bool servo_consts_init(servo_consts_t *k, const servo_params_t *p, const ctl_config_t *cfg) {
+    if (p->km <= 0 || p->km > 1000 * Q16_ONE || p->vsat <= 0 || p->vsat > 200 * Q16_ONE ||
+        p->k2 <= 0 || p->k1 <= 0 || p->k1 > 10 * Q16_ONE || p->k < 0 || p->k > 10 * Q16_ONE) {
+        return false;
+    }
+    /* A = sqrt(2*KM*VSAT): km_raw*vsat_raw = KM*VSAT*2^32 <= 2^49.6; sqrt of that times 2 is A
+     * in q16. Rounded to nearest like q16_sqrt. */
+    const uint64_t x = 2u * (uint64_t)(uint32_t)p->km * (uint64_t)(uint32_t)p->vsat;
+    uint64_t a = fix_isqrt64(x);
+    if (x > a * a + a) {
+        a++;
+    }
+    k->ak1 = q16_mul_sat((q16_t)a, p->k1);
+    k->k = p->k;
+    k->k2 = p->k2;
+    k->vsat = p->vsat;
+    k->half_t = (q32_t)fix_muldiv_u64(cfg->tick_ns, 1u << 31, 1000000000u);
+    k->valmin = cfg->valmin;
+    k->tick_ns = cfg->tick_ns;
+    k->sample_ns = cfg->tick_ns * cfg->sample_divider;
+    k->adapt_km = cfg->adapt_km != 0u;
+    return true;
+}
+
+void servo_reset(servo_t *s, const servo_consts_t *k, q16_t km, q16_t pos, q16_t vel) {
+    s->c = pos;
+    s->cd = vel;
+    s->v = 0;
+    s->xd = 0;
+    s->km = km;
+    s->kmt = kmt_of(km, k->tick_ns);
+    s->n = 0;
+    s->sw = false;
+}
+
+/* The listing's KM re-estimate KS = |2*CR| / ((N*T)^2 * V), in integers:
+ *   x1 = 2|CR|*2^16 * 1e9 / NT_ns      (= 2*CR*2^32 / NT_s, as a raw 64-bit number)
+ *   x2 = x1 * 1e9 / NT_ns              (= a * 2^32, a = 2*CR / NT_s^2 in rad/s^2)
+ *   KS = x2 / V_raw                    (= a / V in q16)
+ * fix_muldiv_u64 keeps 96-bit intermediates and saturates. |V| is used: with V < 0 the listing's
+ * formula gives a negative KM, which is not a motor constant (its SW test stops negative moves
+ * from adapting at once in practice). Returns false when no estimate can be made. */
+static bool adapt_estimate(const servo_t *s, const servo_consts_t *k, q16_t cr, q16_t *km_out) {
+    const uint64_t nt_ns = (uint64_t)s->n * k->sample_ns;
+    if (nt_ns == 0u || nt_ns > UINT32_MAX || s->v == 0) {
+        return false;
+    }
+    const uint64_t two_cr = 2u * (uint64_t)(uint32_t)q16_abs_sat(cr);
+    const uint64_t x1 = fix_muldiv_u64(two_cr << 16, 1000000000u, (uint32_t)nt_ns);
+    const uint64_t x2 = fix_muldiv_u64(x1, 1000000000u, (uint32_t)nt_ns);
+    const uint64_t v = (uint64_t)(uint32_t)q16_abs_sat(s->v);
+    uint64_t ks = x2 / v;
+    if (ks > (uint64_t)(1000 * Q16_ONE)) {
+        ks = (uint64_t)(1000 * Q16_ONE);
+    }
+    if (ks == 0u) {
+        return false;
+    }
+    *km_out = (q16_t)ks;
+    return true;
+}
+
+void servo_sample(servo_t *s, const servo_consts_t *k, q16_t cr, q16_t crd) {
+    /* The listing compares the drive voltage with VALMIN here ("IF(ABS(V1).LT.VALMIN) GOTO 112"):
+     * while the drive is off there is no resync and N does not count. */
+    if (q16_abs_sat(s->v) < k->valmin) {
+        return;
+    }
+    if (s->n == 0u) { /* first sample: count only */
+        s->n = 1u;
+        return;
+    }
+    if (k->adapt_km && !s->sw) {
+        if (s->cd > s->xd) {
+            s->sw = true;
+        } else {
+            q16_t km;
+            if (adapt_estimate(s, k, cr, &km)) {
+                s->km = km;
+                s->kmt = kmt_of(km, k->tick_ns);
+            }
+        }
+    }
+    s->c = cr;
+    s->cd = crd;
+    s->n++;
+}
+
+void servo_drive(servo_t *s, const servo_consts_t *k, q16_t r, servo_out_t *out) {
+    const q16_t e = q16_sub_sat(r, s->c);
+    const q16_t mag = q16_mul_sat(k->ak1, q16_sqrt(q16_abs_sat(e)));
+    const q16_t xd = (e < 0) ? -mag : mag; /* mag >= 0 and <= Q16_MAX: negation is safe */
+    const q16_t xe = q16_sub_sat(xd, q16_mul_sat(k->k, s->cd));
+    const q16_t v = q16_clamp(fix_rshift_round((int64_t)k->k2 * (int64_t)xe, 16u), k->vsat);
+
+    const q16_t cd1 = q16_add_sat(s->cd, q16_mul_q32(v, s->kmt));
+    const int64_t dc = fix_rshift_round(((int64_t)s->cd + (int64_t)cd1) * k->half_t, 32u);
+    s->c = q16_sat64((int64_t)s->c + dc);
+    s->cd = cd1;
+    s->v = v;
+    s->xd = xd;
+    out->e = e;
+    out->xd = xd;
+    out->v = v;
+}
