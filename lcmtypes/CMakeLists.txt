@@ -16,11 +16,12 @@ endforeach()
 add_custom_command(
   OUTPUT ${c_srcs} ${hpps}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}/c ${gen}/cpp
-  COMMAND ${LCM_GEN} --quiet -c --c-cpath ${gen}/c --c-hpath ${gen}/c ${PFR_LCM_FILES}
-  COMMAND ${LCM_GEN} --quiet -x --cpp-hpath ${gen}/cpp ${PFR_LCM_FILES}
+  COMMAND ${LCM_GEN} -c --c-no-pubsub --c-cpath ${gen}/c --c-hpath ${gen}/c ${PFR_LCM_FILES}
+  COMMAND ${LCM_GEN} -x --cpp-hpath ${gen}/cpp ${PFR_LCM_FILES}
   DEPENDS ${PFR_LCM_FILES}
   COMMENT "lcm-gen: pfr messages")
-# C encoding (used by the firmware's host port; the board port reuses the same sources).
+# C encoding without pub/sub (the firmware app encodes to bytes; ports move the bytes), so the
+# board can reuse the same sources.
 add_library(pfr_lcmtypes_c STATIC ${c_srcs})
 target_include_directories(pfr_lcmtypes_c PUBLIC ${gen}/c)
 target_link_libraries(pfr_lcmtypes_c PUBLIC PkgConfig::LCM)
