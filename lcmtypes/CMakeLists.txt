@@ -23,11 +23,11 @@ add_custom_command(
 # C encoding without pub/sub (the firmware app encodes to bytes; ports move the bytes), so the
 # board can reuse the same sources.
 add_library(pfr_lcmtypes_c STATIC ${c_srcs})
-target_include_directories(pfr_lcmtypes_c PUBLIC ${gen}/c)
+target_include_directories(pfr_lcmtypes_c PUBLIC ${gen}/c ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pfr_lcmtypes_c PUBLIC PkgConfig::LCM)
 # C++ headers for the host.
 add_custom_target(pfr_lcmtypes_cpp_gen DEPENDS ${hpps})
 add_library(pfr_lcmtypes_cpp INTERFACE)
 add_dependencies(pfr_lcmtypes_cpp pfr_lcmtypes_cpp_gen)
-target_include_directories(pfr_lcmtypes_cpp SYSTEM INTERFACE ${gen}/cpp)
+target_include_directories(pfr_lcmtypes_cpp SYSTEM INTERFACE ${gen}/cpp ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pfr_lcmtypes_cpp INTERFACE PkgConfig::LCM)

@@ -64,6 +64,9 @@ void ctl_start(ctl_t *c) {
 void ctl_fault(ctl_t *c, seq_fault_t why) {
     seq_set_fault(&c->seq, why);
 }
+bool ctl_resume(ctl_t *c) {
+    return seq_resume(&c->seq);
+}
 
 void ctl_tick(ctl_t *c, const ctl_input_t *in, ctl_output_t *out) {
     const uint32_t nj = c->cfg.num_joints;

@@ -55,6 +55,9 @@ void ctl_end_of_path(ctl_t *c);
 uint32_t ctl_fifo_free(const ctl_t *c);
 void ctl_start(ctl_t *c);
 void ctl_fault(ctl_t *c, seq_fault_t why);
+/* Clears an EXTERNAL fault (see seq_resume); the model was kept on the measured state while
+ * faulted, so the drive resumes without a jump. Returns true when it resumed. */
+bool ctl_resume(ctl_t *c);
 void ctl_tick(ctl_t *c, const ctl_input_t *in, ctl_output_t *out);
 
 #endif

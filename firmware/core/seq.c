@@ -80,9 +80,19 @@ void seq_start(seq_t *s) {
 
 void seq_set_fault(seq_t *s, seq_fault_t why) {
     if (s->state != SEQ_FAULT) {
+        s->before_fault = s->state;
         s->state = SEQ_FAULT;
         s->fault = why;
     }
+}
+
+bool seq_resume(seq_t *s) {
+    if (s->state != SEQ_FAULT || s->fault != SEQ_FAULT_EXTERNAL) {
+        return false;
+    }
+    s->state = s->before_fault;
+    s->fault = SEQ_FAULT_NONE;
+    return true;
 }
 
 static void ramp_begin(seq_ramp_t *r, q16_t to, uint32_t n) {

@@ -54,7 +54,8 @@ typedef struct {
     seq_ramp_t ramp[CTL_MAX_JOINTS];
     seq_state_t state;
     seq_fault_t fault;
-    uint32_t underruns; /* ticks spent waiting on an empty FIFO */
+    seq_state_t before_fault; /* state to return to when an EXTERNAL fault is cleared */
+    uint32_t underruns;       /* ticks spent waiting on an empty FIFO */
     /* Copy of the settings it needs. */
     uint32_t num_joints, method, excitation, tv_ticks, tstep_ticks;
     q16_t valmin, pos_limit;
@@ -75,6 +76,9 @@ void seq_end_of_path(seq_t *s);
 uint32_t seq_free(const seq_t *s);
 void seq_start(seq_t *s);
 void seq_set_fault(seq_t *s, seq_fault_t why);
+/* Leaves an EXTERNAL fault (e.g. a watchdog trip) for the state held before it; any other fault
+ * is final. Returns true when it resumed. */
+bool seq_resume(seq_t *s);
 
 /* One sequencer tick. abs_err[j] = |R - C| of each joint against the current reference (the
  * position method's test). Advances as the method says and writes this tick's reference per joint

@@ -14,7 +14,8 @@ typedef enum {
     HAL_CH_CONFIG = 2,    /* host -> MCU: configuration */
     HAL_CH_WAYPOINTS = 3, /* host -> MCU: a chunk of waypoints */
     HAL_CH_STATUS = 4,    /* MCU -> host: acks, FIFO space, state, fault */
-    HAL_CH_COUNT = 5
+    HAL_CH_CONTROL = 5,   /* host -> MCU: start, resume, stop */
+    HAL_CH_COUNT = 6
 } hal_channel_t;
 
 /* Called once before anything else. */

@@ -1,0 +1,66 @@
+/* The MCU application: turns configuration, waypoint chunks, control and sensor messages into
+ * controller calls and drive commands. Transport-agnostic: ports move bytes (app_dispatch), SIL
+ * calls the handlers with decoded messages. */
+/* SPDX-License-Identifier: MIT */
+#ifndef PFR_APP_H
+#define PFR_APP_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "ctl.h"
+#include "hal.h"
+#include "pfr_drive_command_t.h"
+#include "pfr_mcu_config_t.h"
+#include "pfr_mcu_control_t.h"
+#include "pfr_mcu_status_t.h"
+#include "pfr_sensor_state_t.h"
+#include "pfr_waypoint_chunk_t.h"
+
+/* Watchdog default: no sensor state for this long while running -> drive off. Unit us; range
+ * 1000..10^7. */
+#define APP_WATCHDOG_US_DEFAULT 200000u
+
+typedef struct {
+    ctl_t ctl;
+    bool configured;
+    int32_t run_id;
+    int8_t config_status;
+    int32_t chunk_ack;            /* last chunk applied in order, -1 before the first */
+    int64_t next_tick;            /* the sensor tick the app expects next */
+    pfr_drive_command_t last_cmd; /* answer to tick next_tick - 1, re-sent on a repeated state */
+    bool have_last;
+    /* Watchdog. */
+    uint32_t watchdog_us;
+    bool watchdog_armed; /* a state arrived and the run is going */
+    uint32_t last_state_us;
+    int32_t watchdog_trips;
+    /* Counters of ignored input. */
+    int32_t rx_rejected;
+    int32_t rx_stale;
+} app_t;
+
+void app_init(app_t *a, uint32_t watchdog_us);
+
+/* Handlers. Each fills *status with the MCU status to publish in reply. */
+void app_on_config(app_t *a, const pfr_mcu_config_t *m, pfr_mcu_status_t *status);
+void app_on_chunk(app_t *a, const pfr_waypoint_chunk_t *m, pfr_mcu_status_t *status);
+void app_on_control(app_t *a, const pfr_mcu_control_t *m, pfr_mcu_status_t *status);
+/* Runs one controller tick for state k == next_tick and fills *cmd; for a repeat of the last
+ * state (k == next_tick - 1, the plant re-requesting a lost command) fills the cached command.
+ * Returns true when *cmd is to be sent; false for a stale or foreign state (counted). */
+bool app_on_state(app_t *a, const pfr_sensor_state_t *m, uint32_t now_us, pfr_drive_command_t *cmd);
+/* Trips the watchdog when no state came for watchdog_us while armed: drive off (the controller
+ * faults with EXTERNAL, so every later command is 0 V) and returns true once per trip. */
+bool app_poll_watchdog(app_t *a, uint32_t now_us, pfr_mcu_status_t *status);
+void app_status(const app_t *a, uint32_t now_us, pfr_mcu_status_t *status);
+
+/* Decodes one message of channel ch and handles it; encodes the replies and sends them with
+ * hal_send. Undecodable or malformed messages are counted (rx_rejected) and ignored. */
+void app_dispatch(app_t *a, hal_channel_t ch, const uint8_t *buf, uint32_t len, uint32_t now_us);
+
+/* The MCU main loop over the HAL: receive, dispatch, watchdog, a status heartbeat every 100 ms.
+ * Never returns; a transport error is counted in rx_rejected. */
+void app_run(app_t *a);
+
+#endif

@@ -1,0 +1,105 @@
+/* pfr-mcu: the firmware app as a Linux process speaking LCM (the simulated MCU). */
+/* SPDX-License-Identifier: MIT */
+#include <getopt.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "app.h"
+#include "hal_host.h"
+
+static void usage(FILE *f) {
+    fprintf(
+        f,
+        "Usage: pfr-mcu [OPTIONS]\n"
+        "The pfr firmware app behind the host HAL: answers every sensor state on PFR_STATE\n"
+        "with one drive command on PFR_COMMAND (lock-step), takes configuration, waypoint\n"
+        "chunks and control on PFR_CONFIG / PFR_WAYPOINTS / PFR_CONTROL, reports on PFR_STATUS.\n"
+        "\n"
+        "Options:\n"
+        "  --lcm-url URL      LCM provider URL (default: LCM's default udpm multicast)\n"
+        "  --watchdog-ms MS   drive 0 V and fault when no state arrives for MS ms while running\n"
+        "                     (default 200; 1..10000)\n"
+        "  --drop P           test only: drop each message in and out with probability P (0..0.5)\n"
+        "  --dup P            test only: duplicate each message with probability P (0..0.5)\n"
+        "  --seed N           seed of the drop/duplicate sequence (default 1)\n"
+        "  -h, --help         this help\n");
+}
+
+static int parse_prob(const char *s, double *out) {
+    char *end = NULL;
+    const double v = strtod(s, &end);
+    if (end == s || *end != '\0' || !(v >= 0.0 && v <= 0.5)) {
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int main(int argc, char **argv) {
+    static const struct option longopts[] = {{"lcm-url", required_argument, NULL, 'u'},
+                                             {"watchdog-ms", required_argument, NULL, 'w'},
+                                             {"drop", required_argument, NULL, 'd'},
+                                             {"dup", required_argument, NULL, 'D'},
+                                             {"seed", required_argument, NULL, 's'},
+                                             {"help", no_argument, NULL, 'h'},
+                                             {NULL, 0, NULL, 0}};
+    hal_host_options_t opt = {NULL, 0.0, 0.0, 1u};
+    long watchdog_ms = 200;
+    int c;
+    while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
+        char *end = NULL;
+        switch (c) {
+        case 'u':
+            opt.lcm_url = optarg;
+            break;
+        case 'w':
+            watchdog_ms = strtol(optarg, &end, 10);
+            if (end == optarg || *end != '\0' || watchdog_ms < 1 || watchdog_ms > 10000) {
+                fprintf(stderr, "pfr-mcu: --watchdog-ms: '%s' is not a whole number 1..10000\n",
+                        optarg);
+                return 2;
+            }
+            break;
+        case 'd':
+            if (parse_prob(optarg, &opt.drop_prob) != 0) {
+                fprintf(stderr, "pfr-mcu: --drop: '%s' is not a probability 0..0.5\n", optarg);
+                return 2;
+            }
+            break;
+        case 'D':
+            if (parse_prob(optarg, &opt.dup_prob) != 0) {
+                fprintf(stderr, "pfr-mcu: --dup: '%s' is not a probability 0..0.5\n", optarg);
+                return 2;
+            }
+            break;
+        case 's':
+            opt.seed = strtoull(optarg, &end, 10);
+            if (end == optarg || *end != '\0') {
+                fprintf(stderr, "pfr-mcu: --seed: '%s' is not a whole number\n", optarg);
+                return 2;
+            }
+            break;
+        case 'h':
+            usage(stdout);
+            return 0;
+        default:
+            usage(stderr);
+            return 2;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "pfr-mcu: unexpected argument '%s'\n", argv[optind]);
+        usage(stderr);
+        return 2;
+    }
+    signal(SIGPIPE, SIG_IGN);
+    hal_host_set_options(&opt);
+    hal_init();
+    static app_t app;
+    app_init(&app, (uint32_t)watchdog_ms * 1000u);
+    hal_console("pfr-mcu: ready");
+    app_run(&app);
+    return 1;
+}
