@@ -32,6 +32,7 @@ find_package(GTest REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(muparser REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 pfr_find_opencv()
 
 add_subdirectory(lcmtypes)

@@ -185,20 +185,18 @@ bool app_poll_watchdog(app_t *a, uint32_t now_us, pfr_mcu_status_t *status) {
     return true;
 }
 
-/* Encode-and-send helpers: one static buffer, messages are small (< 256 B). */
-static uint8_t tx_buf[512];
-
-static void send_status(const pfr_mcu_status_t *st) {
-    const int n = pfr_mcu_status_t_encode(tx_buf, 0, (int)sizeof(tx_buf), st);
+/* Encode-and-send helpers, into the app's own buffer (so several apps can run in one process). */
+static void send_status(app_t *a, const pfr_mcu_status_t *st) {
+    const int n = pfr_mcu_status_t_encode(a->tx_buf, 0, (int)sizeof(a->tx_buf), st);
     if (n > 0) {
-        (void)hal_send(HAL_CH_STATUS, tx_buf, (uint32_t)n);
+        (void)hal_send(HAL_CH_STATUS, a->tx_buf, (uint32_t)n);
     }
 }
 
-static void send_command(const pfr_drive_command_t *cmd) {
-    const int n = pfr_drive_command_t_encode(tx_buf, 0, (int)sizeof(tx_buf), cmd);
+static void send_command(app_t *a, const pfr_drive_command_t *cmd) {
+    const int n = pfr_drive_command_t_encode(a->tx_buf, 0, (int)sizeof(a->tx_buf), cmd);
     if (n > 0) {
-        (void)hal_send(HAL_CH_COMMAND, tx_buf, (uint32_t)n);
+        (void)hal_send(HAL_CH_COMMAND, a->tx_buf, (uint32_t)n);
     }
 }
 
@@ -213,7 +211,7 @@ void app_dispatch(app_t *a, hal_channel_t ch, const uint8_t *buf, uint32_t len, 
         }
         pfr_drive_command_t cmd;
         if (app_on_state(a, &m, now_us, &cmd)) {
-            send_command(&cmd);
+            send_command(a, &cmd);
         }
         return;
     }
@@ -224,7 +222,7 @@ void app_dispatch(app_t *a, hal_channel_t ch, const uint8_t *buf, uint32_t len, 
         }
         app_on_config(a, &m, &st);
         st.utime = (int64_t)now_us;
-        send_status(&st);
+        send_status(a, &st);
         return;
     }
     case HAL_CH_WAYPOINTS: {
@@ -234,7 +232,7 @@ void app_dispatch(app_t *a, hal_channel_t ch, const uint8_t *buf, uint32_t len, 
         }
         app_on_chunk(a, &m, &st);
         st.utime = (int64_t)now_us;
-        send_status(&st);
+        send_status(a, &st);
         return;
     }
     case HAL_CH_CONTROL: {
@@ -244,7 +242,7 @@ void app_dispatch(app_t *a, hal_channel_t ch, const uint8_t *buf, uint32_t len, 
         }
         app_on_control(a, &m, &st);
         st.utime = (int64_t)now_us;
-        send_status(&st);
+        send_status(a, &st);
         return;
     }
     case HAL_CH_COMMAND: /* our own outputs are never inputs */
@@ -273,17 +271,17 @@ void app_run(app_t *a) {
         if (app_poll_watchdog(a, now, &st)) {
             hal_console("pfr-mcu: watchdog: no sensor state within the watchdog time; drive 0 V, "
                         "fault EXTERNAL (resume with control op 2)");
-            send_status(&st);
+            send_status(a, &st);
             pfr_drive_command_t off = a->last_cmd;
             memset(off.volt, 0, sizeof(off.volt));
             off.state = (int8_t)SEQ_FAULT;
             off.fault = (int8_t)SEQ_FAULT_EXTERNAL;
-            send_command(&off);
+            send_command(a, &off);
         }
         if (!hal_time_before(now, last_status_us + 100000u)) {
             /* A heartbeat while idle or waiting, so the host sees acks even if one was lost. */
             app_status(a, now, &st);
-            send_status(&st);
+            send_status(a, &st);
             last_status_us = now;
         }
     }

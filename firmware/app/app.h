@@ -38,6 +38,7 @@ typedef struct {
     /* Counters of ignored input. */
     int32_t rx_rejected;
     int32_t rx_stale;
+    uint8_t tx_buf[512]; /* encoding buffer for replies (messages are < 256 B) */
 } app_t;
 
 void app_init(app_t *a, uint32_t watchdog_us);

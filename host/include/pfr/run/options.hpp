@@ -1,0 +1,49 @@
+// Options of one run (servo, sequencer, timing) and their translation into the MCU configuration.
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "pfr/mcu_config_t.hpp"
+#include "pfr/run/trace.hpp"
+
+namespace pfr::run {
+
+enum class Method { kPosition = 0, kVelocity = 1 };
+enum class Excitation { kStep = 0, kRamp = 1 };
+
+const char *to_string(Method m);
+const char *to_string(Excitation e);
+
+struct RunOptions {
+    Method method = Method::kPosition;
+    Excitation excitation = Excitation::kStep;
+    double tick_s = 50e-6;        // servo tick (the thesis' DELT), s
+    int sample_divider = 5;       // model resync every this many ticks (T = DELS = 250 us)
+    int plant_substeps = 1;       // RK4 steps per tick in the plant
+    double tv_s = 0.0075;         // RAMP rise time TV, s
+    double interval_s = 0.008;    // velocity method: time per waypoint (TSTEP), s
+    double valmin_rad = 0.001;    // position method threshold VALMIN, motor rad
+    bool adapt_km = false;        // the listing's KM adaptation (off: see issue 3)
+    double ro = 0.5;              // RO, in/rad: tip inches = motor rad * RO
+    Vec3 start_in{0.0, 0.0, 0.0}; // tip position at the start (the robot's home), inches
+    double settle_s = 0.0;        // keep simulating this long after the sequencer is done, s
+    double max_time_s = 0.0;      // give up after this much simulated time; 0 = automatic
+    uint64_t trace_cap = 200000;  // most trace samples kept (decimated evenly beyond), >= 1000
+};
+
+// Throws std::invalid_argument naming the option ("--tv: ...") when a value is out of range.
+void validate(const RunOptions &opt);
+
+// The MCU configuration for a run: the listing's gains (ctl_config_default) with the run's
+// timing and sequencer settings, in the firmware's fixed-point integers.
+pfr::mcu_config_t make_mcu_config(const RunOptions &opt, int32_t run_id,
+                                  const std::array<int32_t, 3> &initial_joint_q16,
+                                  int32_t num_waypoints);
+
+// Simulated time after which a run of `points` waypoints is declared stuck.
+double auto_max_time_s(const RunOptions &opt, size_t points);
+
+} // namespace pfr::run

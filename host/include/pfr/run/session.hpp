@@ -1,0 +1,123 @@
+// The plant side of a run: the plant simulator, the waypoint streamer and the run record, driven
+// one tick at a time by the MCU's drive commands. SIL and HIL both run exactly this.
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pfr/drive_command_t.hpp"
+#include "pfr/mcu_config_t.hpp"
+#include "pfr/mcu_control_t.hpp"
+#include "pfr/mcu_status_t.hpp"
+#include "pfr/plant/plant.hpp"
+#include "pfr/run/options.hpp"
+#include "pfr/run/streamer.hpp"
+#include "pfr/run/trace.hpp"
+#include "pfr/sensor_state_t.hpp"
+#include "pfr/waypoint_chunk_t.hpp"
+
+namespace pfr::run {
+
+enum class Outcome {
+    kRunning = 0,
+    kDone = 1,           // every waypoint completed exactly once, in order
+    kMcuFault = 2,       // the MCU reported a fault (see fault_code)
+    kTimeout = 3,        // simulated time ran past max_time_s
+    kOrderViolation = 4, // a waypoint completed out of order, twice, or not at all
+    kMcuLost = 5,        // the MCU stopped answering (HIL)
+    kBadMessage = 6      // the MCU sent something impossible
+};
+const char *to_string(Outcome o);
+
+// Everything a run needs. Waypoints are tip positions in inches (cartesian robot).
+struct RunSpec {
+    std::string name;
+    std::vector<Vec3> waypoints_in;
+    RunOptions options;
+    plant::CartesianOptions plant;
+    plant::SensorOptions sensors;
+    uint64_t sensor_seed = 1;
+    int32_t run_id = 1;
+};
+
+// Sink for every message of the run, as LCM would carry it: channel, encoded bytes, sim time.
+using MessageSink = std::function<void(const std::string &channel,
+                                       const std::vector<uint8_t> &bytes, int64_t utime)>;
+
+class Session {
+  public:
+    explicit Session(const RunSpec &spec, double retransmit_s = 0.02);
+
+    const RunSpec &spec() const { return spec_; }
+    pfr::mcu_config_t config_message() const;
+    pfr::mcu_control_t control_message(int8_t op) const;
+    // The sensor state for the current tick.
+    pfr::sensor_state_t state_message() const;
+
+    void set_sink(MessageSink sink) { sink_ = std::move(sink); }
+    // Record a message in the run log (the callers pass what they send and receive).
+    template <typename Msg> void log(const std::string &channel, const Msg &m) {
+        if (sink_) {
+            std::vector<uint8_t> b(static_cast<size_t>(m.getEncodedSize()));
+            m.encode(b.data(), 0, static_cast<int>(b.size()));
+            sink_(channel, b, sim_utime());
+        }
+    }
+
+    void on_status(const pfr::mcu_status_t &st);
+    // Returns true when the command was for the current tick and was applied (the plant moved
+    // one tick); false for a stale/duplicate/foreign one (ignored, counted).
+    bool on_command(const pfr::drive_command_t &cmd);
+    // Waypoint chunks to send now (`now_s`: wall clock in HIL, simulated time in SIL).
+    std::vector<pfr::waypoint_chunk_t> poll_chunks(double now_s) { return streamer_.poll(now_s); }
+    const Streamer &streamer() const { return streamer_; }
+
+    void fail(Outcome why, const std::string &message);
+    bool finished() const { return outcome_ != Outcome::kRunning; }
+    Outcome outcome() const { return outcome_; }
+    const std::string &message() const { return message_; }
+    int fault_code() const { return fault_code_; }
+
+    uint64_t tick() const { return tick_; }
+    double sim_time_s() const { return static_cast<double>(tick_) * spec_.options.tick_s; }
+    int64_t sim_utime() const { return static_cast<int64_t>(std::llround(sim_time_s() * 1e6)); }
+    uint64_t command_hash() const { return hash_; }
+    uint64_t stale_commands() const { return stale_; }
+    double completion_time_s() const { return completion_s_; }
+    const Trace &trace() const { return trace_; }
+    // Peak |waypoint - tip| per axis over all advances, inches.
+    Vec3 peak_path_error_in() const;
+    uint32_t underrun_ticks() const { return underruns_; }
+
+  private:
+    void record(const pfr::drive_command_t &cmd);
+
+    RunSpec spec_;
+    plant::CartesianModel model_;
+    plant::CartesianState state_;
+    std::mt19937_64 rng_;
+    plant::Sensors sensors_;
+    Streamer streamer_;
+    MessageSink sink_;
+    uint64_t tick_ = 0;
+    uint64_t max_ticks_;
+    uint64_t done_tick_ = 0;
+    bool done_seen_ = false;
+    uint64_t settle_ticks_;
+    uint32_t next_done_ = 0;
+    uint64_t hash_ = 1469598103934665603ull; // FNV-1a 64 offset basis
+    uint64_t stale_ = 0;
+    uint32_t underruns_ = 0;
+    double completion_s_ = -1.0;
+    Outcome outcome_ = Outcome::kRunning;
+    std::string message_;
+    int fault_code_ = 0;
+    Trace trace_;
+    uint64_t trace_stride_ = 1;
+};
+
+} // namespace pfr::run

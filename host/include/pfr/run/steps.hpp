@@ -1,0 +1,49 @@
+// Single-axis step responses and the Table 4.2 grid (Goodway 1987, Ch. IV.E) through SIL.
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "pfr/run/options.hpp"
+
+namespace pfr::run {
+
+struct StepResult {
+    int axis = 0;                // 0 x, 1 y, 2 z
+    double size_in = 0.0;        // step, inches (tip)
+    double time_s = -1.0;        // first tick with |E| < VALMIN on that joint (firmware's test)
+    double overshoot_in = 0.0;   // largest travel beyond the target, inches (>= 0)
+    double final_error_in = 0.0; // target - tip at the end (settle included), inches
+    double max_error_in = 0.0;   // largest |target - tip| after the step began... its length at t=0
+    bool completed = false;      // the sequencer reached DONE
+    std::string message;         // why not, if not
+};
+
+// One step from rest at the origin on `axis` (0..2) of `size_in` inches; the run goes on for
+// `settle_s` after completion to measure overshoot and final error.
+StepResult run_step(int axis, double size_in, const RunOptions &opt, double settle_s = 0.02);
+
+// A row of Table 4.2: DSL program, its step size and the thesis' completion time per axis.
+struct Table42Row {
+    std::string program; // ROBSIM1, ROBSIM2, ROBSIM3, ROBSIM2N
+    double size_in;
+    double thesis_s[3]; // X, Y, Z, seconds
+};
+// Table 4.2 as printed in the thesis (Goodway 1987, p. IV-E, "DSL SINGLE RUN MODIFICATIONS").
+const std::vector<Table42Row> &table_4_2();
+// The DSL CONTRL settings of each program (Fig. 4.6): tick = DELT, resync every DELS.
+RunOptions program_options(const std::string &program);
+
+struct SweepEntry {
+    std::string program;
+    int axis;
+    double size_in;
+    double time_s;
+    double thesis_s;
+    double deviation_pct() const { return 100.0 * (time_s - thesis_s) / thesis_s; }
+};
+// The whole grid, on `threads` threads (0 = hardware concurrency); progress on stderr if asked.
+std::vector<SweepEntry> sweep_table_4_2(unsigned threads = 0, bool progress = false);
+
+} // namespace pfr::run

@@ -1,0 +1,96 @@
+// Run options: validation and the MCU configuration built from them.
+// SPDX-License-Identifier: MIT
+#include "pfr/run/options.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+extern "C" {
+#include "config.h"
+}
+
+namespace pfr::run {
+
+const char *to_string(Method m) {
+    return m == Method::kPosition ? "position" : "velocity";
+}
+const char *to_string(Excitation e) {
+    return e == Excitation::kStep ? "step" : "ramp";
+}
+
+namespace {
+void require(bool ok, const std::string &msg) {
+    if (!ok) {
+        throw std::invalid_argument(msg);
+    }
+}
+int64_t ticks_of(double s, double tick_s) {
+    return std::llround(s / tick_s);
+}
+} // namespace
+
+void validate(const RunOptions &o) {
+    require(std::isfinite(o.tick_s) && o.tick_s >= 1e-6 && o.tick_s <= 1e-3,
+            "--tick: must be between 1e-6 and 1e-3 s");
+    require(o.sample_divider >= 1 && o.sample_divider <= 10000,
+            "--sample-divider: must be 1..10000");
+    require(o.plant_substeps >= 1 && o.plant_substeps <= 1000, "--substeps: must be 1..1000");
+    require(std::isfinite(o.tv_s) && ticks_of(o.tv_s, o.tick_s) >= 1 && o.tv_s <= 10.0,
+            "--tv: must be at least one tick and at most 10 s");
+    require(std::isfinite(o.interval_s) && ticks_of(o.interval_s, o.tick_s) >= 1 &&
+                o.interval_s <= 10.0,
+            "--interval: must be at least one tick and at most 10 s");
+    require(std::isfinite(o.valmin_rad) && o.valmin_rad >= 1.0 / 65536.0 && o.valmin_rad <= 1.0,
+            "--valmin: must be between 1.5e-5 (one LSB) and 1 rad");
+    require(std::isfinite(o.ro) && o.ro > 0.0 && o.ro <= 10.0, "RO: must be in (0, 10]");
+    require(std::isfinite(o.settle_s) && o.settle_s >= 0.0 && o.settle_s <= 100.0,
+            "--settle: must be 0..100 s");
+    require(std::isfinite(o.max_time_s) && o.max_time_s >= 0.0, "--max-time: must be >= 0");
+    require(o.trace_cap >= 1000, "trace cap: must be >= 1000");
+    for (double s : o.start_in) {
+        require(std::isfinite(s) && std::fabs(s / o.ro) < 100.0, "start: outside the workspace");
+    }
+}
+
+pfr::mcu_config_t make_mcu_config(const RunOptions &o, int32_t run_id,
+                                  const std::array<int32_t, 3> &initial, int32_t num_waypoints) {
+    validate(o);
+    ctl_config_t d;
+    ctl_config_default(&d);
+    pfr::mcu_config_t m{};
+    m.utime = 0;
+    m.run_id = run_id;
+    m.version = static_cast<int32_t>(d.version);
+    m.robot = 0;
+    m.num_joints = 3;
+    m.tick_ns = static_cast<int32_t>(std::llround(o.tick_s * 1e9));
+    m.sample_divider = o.sample_divider;
+    m.method = static_cast<int8_t>(o.method);
+    m.excitation = static_cast<int8_t>(o.excitation);
+    m.tv_ticks = static_cast<int32_t>(ticks_of(o.tv_s, o.tick_s));
+    m.tstep_ticks = static_cast<int32_t>(ticks_of(o.interval_s, o.tick_s));
+    m.adapt_km = o.adapt_km ? 1 : 0;
+    m.valmin = static_cast<int32_t>(std::llround(o.valmin_rad * 65536.0));
+    m.pos_limit = d.pos_limit;
+    for (int j = 0; j < 3; j++) {
+        m.k[j] = d.joint[j].k;
+        m.k1[j] = d.joint[j].k1;
+        m.k2[j] = d.joint[j].k2;
+        m.km[j] = d.joint[j].km;
+        m.vsat[j] = d.joint[j].vsat;
+        m.initial_pos[j] = initial[static_cast<size_t>(j)];
+    }
+    m.num_waypoints = num_waypoints;
+    return m;
+}
+
+double auto_max_time_s(const RunOptions &o, size_t points) {
+    if (o.max_time_s > 0.0) {
+        return o.max_time_s;
+    }
+    // Generous: a position-method waypoint of the thesis' sizes completes in < 50 ms.
+    const double per = o.method == Method::kVelocity ? o.interval_s : 0.25;
+    return 1.0 + static_cast<double>(points) * per + o.settle_s;
+}
+
+} // namespace pfr::run

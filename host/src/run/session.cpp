@@ -1,0 +1,280 @@
+// The plant side of a run: plant stepping, waypoint bookkeeping, command hash, trace.
+// SPDX-License-Identifier: MIT
+#include "pfr/run/session.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "pfr/common/fixq.hpp"
+#include "pfr/plant_truth_t.hpp"
+#include "pfr_channels.h"
+
+extern "C" {
+#include "seq.h"
+}
+
+namespace pfr::run {
+
+const char *to_string(Outcome o) {
+    switch (o) {
+    case Outcome::kRunning:
+        return "running";
+    case Outcome::kDone:
+        return "done";
+    case Outcome::kMcuFault:
+        return "mcu-fault";
+    case Outcome::kTimeout:
+        return "timeout";
+    case Outcome::kOrderViolation:
+        return "order-violation";
+    case Outcome::kMcuLost:
+        return "mcu-lost";
+    case Outcome::kBadMessage:
+        return "bad-message";
+    }
+    return "?";
+}
+
+namespace {
+std::vector<JointPoint> to_joints(const std::vector<Vec3> &wps, double ro) {
+    std::vector<JointPoint> out;
+    out.reserve(wps.size());
+    for (const auto &w : wps) {
+        JointPoint p{};
+        for (size_t j = 0; j < 3; j++) {
+            p[j] = fixq::from_double(w[j] / ro);
+        }
+        out.push_back(p);
+    }
+    return out;
+}
+
+const char *fault_name(int f) {
+    switch (f) {
+    case SEQ_FAULT_BAD_CONFIG:
+        return "bad configuration";
+    case SEQ_FAULT_WAYPOINT_RANGE:
+        return "waypoint out of range";
+    case SEQ_FAULT_FIFO_OVERFLOW:
+        return "waypoint FIFO overflow";
+    case SEQ_FAULT_SENSOR_RANGE:
+        return "measured position out of range";
+    case SEQ_FAULT_EXTERNAL:
+        return "stopped (external/watchdog)";
+    default:
+        return "unknown fault";
+    }
+}
+} // namespace
+
+Session::Session(const RunSpec &spec, double retransmit_s)
+    : spec_(spec), model_(spec.plant), rng_(spec.sensor_seed),
+      streamer_(to_joints(spec.waypoints_in, spec.options.ro), spec.run_id, 3, SEQ_FIFO_LEN,
+                retransmit_s) {
+    validate(spec_.options);
+    const auto &o = spec_.options;
+    for (int j = 0; j < 3; j++) {
+        state_.theta[j] = o.start_in[static_cast<size_t>(j)] / o.ro;
+    }
+    sensors_ = plant::read(model_, state_, spec_.sensors, rng_);
+    max_ticks_ =
+        static_cast<uint64_t>(std::ceil(auto_max_time_s(o, spec_.waypoints_in.size()) / o.tick_s));
+    settle_ticks_ = static_cast<uint64_t>(std::llround(o.settle_s / o.tick_s));
+    trace_.name = spec_.name;
+    trace_.tick_s = o.tick_s;
+    trace_.waypoints_in = spec_.waypoints_in;
+}
+
+pfr::mcu_config_t Session::config_message() const {
+    std::array<int32_t, 3> init{};
+    for (size_t j = 0; j < 3; j++) {
+        init[j] = sensors_.encoder_rad[j];
+    }
+    // The firmware starts its model and reference at the encoder reading it was configured with.
+    auto m = make_mcu_config(spec_.options, spec_.run_id, init,
+                             static_cast<int32_t>(spec_.waypoints_in.size()));
+    m.utime = sim_utime();
+    return m;
+}
+
+pfr::mcu_control_t Session::control_message(int8_t op) const {
+    pfr::mcu_control_t c{};
+    c.utime = sim_utime();
+    c.run_id = spec_.run_id;
+    c.op = op;
+    return c;
+}
+
+pfr::sensor_state_t Session::state_message() const {
+    pfr::sensor_state_t s{};
+    s.utime = sim_utime();
+    s.tick = static_cast<int64_t>(tick_);
+    s.run_id = spec_.run_id;
+    s.num_joints = 3;
+    for (size_t j = 0; j < 3; j++) {
+        s.pos[j] = sensors_.encoder_rad[j];
+        s.vel[j] = sensors_.tach_rad_s[j];
+    }
+    return s;
+}
+
+void Session::on_status(const pfr::mcu_status_t &st) {
+    if (st.run_id != spec_.run_id) {
+        return;
+    }
+    streamer_.on_report(st.ticks, st.chunk_ack, st.fifo_free);
+}
+
+void Session::fail(Outcome why, const std::string &message) {
+    if (outcome_ == Outcome::kRunning) {
+        outcome_ = why;
+        message_ = message;
+    }
+}
+
+bool Session::on_command(const pfr::drive_command_t &cmd) {
+    if (finished() || cmd.run_id != spec_.run_id || cmd.tick != static_cast<int64_t>(tick_)) {
+        stale_++;
+        return false;
+    }
+    if (cmd.num_joints != 3 || cmd.state < 0 || cmd.state > 3 || cmd.done_count < 0 ||
+        cmd.done_count > SEQ_FIFO_LEN + 1) {
+        fail(Outcome::kBadMessage, "drive command for tick " + std::to_string(tick_) +
+                                       ": impossible contents (num_joints/state/done_count)");
+        return false;
+    }
+    streamer_.on_report(cmd.tick + 1, cmd.chunk_ack, cmd.fifo_free);
+    // Each waypoint must complete exactly once, in order.
+    for (int32_t i = 0; i < cmd.done_count; i++) {
+        const int64_t idx = static_cast<int64_t>(cmd.done_first) + i;
+        if (idx != static_cast<int64_t>(next_done_) ||
+            idx >= static_cast<int64_t>(spec_.waypoints_in.size())) {
+            std::ostringstream m;
+            m << "tick " << tick_ << ": waypoint " << idx << " reported done, expected "
+              << next_done_;
+            fail(Outcome::kOrderViolation, m.str());
+            return false;
+        }
+        Advance a;
+        a.index = static_cast<uint32_t>(idx);
+        a.tick = tick_;
+        a.t = sim_time_s();
+        a.waypoint_in = spec_.waypoints_in[static_cast<size_t>(idx)];
+        const Eigen::Vector3d tip = plant::tip_position_in(model_, state_);
+        a.tip_in = {tip[0], tip[1], tip[2]};
+        trace_.advances.push_back(a);
+        next_done_++;
+    }
+    if (cmd.underrun) {
+        underruns_++;
+    }
+    record(cmd);
+
+    // FNV-1a 64 over every command's voltages (raw Q15.16, little-endian), in tick order.
+    for (int j = 0; j < 3; j++) {
+        const auto u = static_cast<uint32_t>(cmd.volt[j]);
+        for (int s = 0; s < 32; s += 8) {
+            hash_ ^= (u >> s) & 0xFFu;
+            hash_ *= 1099511628211ull;
+        }
+    }
+
+    Eigen::Vector3d v;
+    for (int j = 0; j < 3; j++) {
+        v[j] = fixq::to_double(cmd.volt[j]);
+    }
+    const double t = sim_time_s();
+    const auto st =
+        plant::step(model_, state_, v, spec_.options.tick_s, t, spec_.options.plant_substeps);
+    tick_++;
+    sensors_ = plant::read(model_, state_, spec_.sensors, rng_);
+    if (st != plant::StepStatus::kOk) {
+        fail(Outcome::kBadMessage, "plant step failed at tick " + std::to_string(tick_ - 1));
+        return true;
+    }
+
+    if (cmd.state == SEQ_FAULT) {
+        fault_code_ = cmd.fault;
+        fail(Outcome::kMcuFault, std::string("MCU fault at tick ") + std::to_string(tick_ - 1) +
+                                     ": " + fault_name(cmd.fault));
+    } else if (cmd.state == SEQ_DONE && !done_seen_) {
+        done_seen_ = true;
+        done_tick_ = tick_ - 1;
+        completion_s_ = static_cast<double>(done_tick_) * spec_.options.tick_s;
+        if (next_done_ != spec_.waypoints_in.size()) {
+            fail(Outcome::kOrderViolation, "sequencer done after " + std::to_string(next_done_) +
+                                               " of " + std::to_string(spec_.waypoints_in.size()) +
+                                               " waypoints");
+        }
+    }
+    if (done_seen_ && tick_ > done_tick_ + settle_ticks_) {
+        outcome_ = outcome_ == Outcome::kRunning ? Outcome::kDone : outcome_;
+    } else if (!finished() && tick_ >= max_ticks_) {
+        fail(Outcome::kTimeout,
+             "no completion within " +
+                 std::to_string(static_cast<double>(max_ticks_) * spec_.options.tick_s) +
+                 " s of simulated time (" + std::to_string(next_done_) + " of " +
+                 std::to_string(spec_.waypoints_in.size()) + " waypoints done)");
+    }
+    return true;
+}
+
+void Session::record(const pfr::drive_command_t &cmd) {
+    const double ro = spec_.options.ro;
+    const Eigen::Vector3d tip = plant::tip_position_in(model_, state_);
+    const Eigen::Vector3d tipv = plant::tip_velocity_in_s(model_, state_);
+    if (sink_) {
+        pfr::plant_truth_t tr{};
+        tr.utime = sim_utime();
+        tr.tick = static_cast<int64_t>(tick_);
+        tr.t = sim_time_s();
+        tr.num_joints = 3;
+        for (int j = 0; j < 3; j++) {
+            tr.joint_pos[j] = state_.theta[j];
+            tr.joint_vel[j] = state_.omega[j];
+            tr.current[j] = state_.current[j];
+            tr.volt[j] = fixq::to_double(cmd.volt[j]);
+            tr.tip_pos[j] = tip[j];
+            tr.tip_vel[j] = tipv[j];
+        }
+        log(PFR_CH_TRUTH, tr);
+    }
+    if (tick_ % trace_stride_ != 0) {
+        return;
+    }
+    TraceSample s;
+    s.tick = tick_;
+    s.t = sim_time_s();
+    for (size_t j = 0; j < 3; j++) {
+        const int jj = static_cast<int>(j);
+        s.ref_in[j] = fixq::to_double(cmd.ref[j]) * ro;
+        s.model_in[j] = fixq::to_double(cmd.model_pos[j]) * ro;
+        s.tip_in[j] = tip[jj];
+        s.tip_vel_in_s[j] = tipv[jj];
+        s.volt[j] = fixq::to_double(cmd.volt[j]);
+        s.current_a[j] = state_.current[jj];
+    }
+    s.wp_index = cmd.wp_index < 0 ? UINT32_MAX : static_cast<uint32_t>(cmd.wp_index);
+    trace_.samples.push_back(s);
+    if (trace_.samples.size() >= spec_.options.trace_cap) {
+        // Keep every other sample and double the stride: even, deterministic decimation.
+        size_t w = 0;
+        for (size_t r = 0; r < trace_.samples.size(); r += 2) {
+            trace_.samples[w++] = trace_.samples[r];
+        }
+        trace_.samples.resize(w);
+        trace_stride_ *= 2;
+    }
+}
+
+Vec3 Session::peak_path_error_in() const {
+    Vec3 p{0, 0, 0};
+    for (const auto &a : trace_.advances) {
+        for (size_t j = 0; j < 3; j++) {
+            p[j] = std::max(p[j], std::fabs(a.waypoint_in[j] - a.tip_in[j]));
+        }
+    }
+    return p;
+}
+
+} // namespace pfr::run

@@ -1,0 +1,106 @@
+// SIL runner: Session <-> firmware app through encoded messages, in one thread.
+// SPDX-License-Identifier: MIT
+#include "pfr/run/sil.hpp"
+
+#include <chrono>
+#include <memory>
+
+#include "pfr_channels.h"
+
+extern "C" {
+#include "app.h"
+#include "hal_sil.h"
+}
+
+namespace pfr::run {
+
+namespace {
+
+class SilMcu {
+  public:
+    explicit SilMcu(Session &s) : s_(s), app_(std::make_unique<app_t>()) {
+        hal_init();
+        app_init(app_.get(), APP_WATCHDOG_US_DEFAULT);
+    }
+
+    template <typename Msg> void deliver(hal_channel_t ch, const char *channel, const Msg &m) {
+        s_.log(channel, m);
+        buf_.resize(static_cast<size_t>(m.getEncodedSize()));
+        m.encode(buf_.data(), 0, static_cast<int>(buf_.size()));
+        hal_sil_set_time_us(static_cast<uint32_t>(s_.sim_utime()));
+        app_dispatch(app_.get(), ch, buf_.data(), static_cast<uint32_t>(buf_.size()),
+                     static_cast<uint32_t>(s_.sim_utime()));
+        collect();
+    }
+
+    const pfr::drive_command_t *last_command() const { return have_cmd_ ? &cmd_ : nullptr; }
+    const pfr::mcu_status_t &last_status() const { return status_; }
+    void clear_command() { have_cmd_ = false; }
+
+  private:
+    void collect() {
+        hal_sil_msg_t out[HAL_SIL_OUTBOX];
+        const uint32_t n = hal_sil_take(out, HAL_SIL_OUTBOX);
+        for (uint32_t i = 0; i < n; i++) {
+            const auto &m = out[i];
+            const int len = static_cast<int>(m.len);
+            if (m.ch == HAL_CH_COMMAND && cmd_.decode(m.data, 0, len) >= 0) {
+                have_cmd_ = true;
+                s_.log(PFR_CH_COMMAND, cmd_);
+            } else if (m.ch == HAL_CH_STATUS && status_.decode(m.data, 0, len) >= 0) {
+                s_.log(PFR_CH_STATUS, status_);
+                s_.on_status(status_);
+            }
+        }
+    }
+
+    Session &s_;
+    std::unique_ptr<app_t> app_; // ~2 KiB; keep it off the stack
+    std::vector<uint8_t> buf_;
+    pfr::drive_command_t cmd_{};
+    pfr::mcu_status_t status_{};
+    bool have_cmd_ = false;
+};
+
+} // namespace
+
+RunResult run_sil(Session &s, const std::function<void(const pfr::drive_command_t &)> &on_tick) {
+    const auto t0 = std::chrono::steady_clock::now();
+    SilMcu mcu(s);
+    mcu.deliver(HAL_CH_CONFIG, PFR_CH_CONFIG, s.config_message());
+    if (!mcu.last_status().configured) {
+        s.fail(Outcome::kBadMessage, "MCU rejected the configuration (ctl_status " +
+                                         std::to_string(mcu.last_status().config_status) + ")");
+    }
+    // Initial fill, then start: the same order the plant node uses over LCM.
+    for (const auto &c : s.poll_chunks(s.sim_time_s())) {
+        mcu.deliver(HAL_CH_WAYPOINTS, PFR_CH_WAYPOINTS, c);
+    }
+    mcu.deliver(HAL_CH_CONTROL, PFR_CH_CONTROL, s.control_message(pfr::mcu_control_t::OP_START));
+    while (!s.finished()) {
+        mcu.clear_command();
+        mcu.deliver(HAL_CH_STATE, PFR_CH_STATE, s.state_message());
+        const pfr::drive_command_t *cmd = mcu.last_command();
+        if (cmd == nullptr) {
+            s.fail(Outcome::kMcuLost, "MCU gave no command for tick " + std::to_string(s.tick()));
+            break;
+        }
+        if (on_tick) {
+            on_tick(*cmd);
+        }
+        s.on_command(*cmd);
+        for (const auto &c : s.poll_chunks(s.sim_time_s())) {
+            mcu.deliver(HAL_CH_WAYPOINTS, PFR_CH_WAYPOINTS, c);
+        }
+    }
+    RunResult r;
+    r.outcome = s.outcome();
+    r.message = s.message();
+    r.ticks = s.tick();
+    r.completion_time_s = s.completion_time_s();
+    r.command_hash = s.command_hash();
+    r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+}
+
+} // namespace pfr::run

@@ -1,0 +1,141 @@
+// Step responses and the Table 4.2 sweep.
+// SPDX-License-Identifier: MIT
+#include "pfr/run/steps.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "pfr/common/fixq.hpp"
+#include "pfr/run/sil.hpp"
+
+namespace pfr::run {
+
+StepResult run_step(int axis, double size_in, const RunOptions &opt, double settle_s) {
+    if (axis < 0 || axis > 2) {
+        throw std::invalid_argument("--axis: must be x, y or z");
+    }
+    if (!std::isfinite(size_in) || size_in == 0.0 || std::fabs(size_in) > 20.0) {
+        throw std::invalid_argument("--size: must be non-zero and within +-20 inches");
+    }
+    RunSpec spec;
+    spec.name = "step";
+    Vec3 target{0, 0, 0};
+    target[static_cast<size_t>(axis)] = size_in;
+    spec.waypoints_in = {target};
+    spec.options = opt;
+    spec.options.settle_s = settle_s;
+    Session s(spec);
+    StepResult r;
+    r.axis = axis;
+    r.size_in = size_in;
+    const auto a = static_cast<size_t>(axis);
+    const q16_t valmin = fixq::from_double(opt.valmin_rad);
+    const double dir = size_in > 0 ? 1.0 : -1.0;
+    const auto res = run_sil(s, [&](const pfr::drive_command_t &cmd) {
+        if (r.time_s < 0 && std::abs(cmd.err[a]) < valmin) {
+            r.time_s = static_cast<double>(cmd.tick) * opt.tick_s;
+        }
+    });
+    for (const auto &smp : s.trace().samples) {
+        const double beyond = (smp.tip_in[a] - size_in) * dir;
+        r.overshoot_in = std::max(r.overshoot_in, beyond);
+        r.max_error_in = std::max(r.max_error_in, std::fabs(size_in - smp.tip_in[a]));
+    }
+    if (!s.trace().samples.empty()) {
+        r.final_error_in = size_in - s.trace().samples.back().tip_in[a];
+    }
+    r.completed = res.outcome == Outcome::kDone;
+    r.message = res.message;
+    return r;
+}
+
+const std::vector<Table42Row> &table_4_2() {
+    static const std::vector<Table42Row> t = {
+        {"ROBSIM1", 1.00, {40.5e-3, 30.0e-3, 34.0e-3}},
+        {"ROBSIM1", 0.50, {28.0e-3, 20.5e-3, 24.0e-3}},
+        {"ROBSIM1", 0.20, {19.0e-3, 14.0e-3, 15.0e-3}},
+        {"ROBSIM1", 0.10, {10.2e-3, 8.5e-3, 10.0e-3}},
+        {"ROBSIM1", 0.05, {9.0e-3, 6.0e-3, 6.5e-3}},
+        {"ROBSIM1", 0.02, {5.0e-3, 3.0e-3, 4.0e-3}},
+        {"ROBSIM2", 0.10, {13.0e-3, 9.5e-3, 11.0e-3}},
+        {"ROBSIM2", 0.05, {9.0e-3, 7.0e-3, 8.5e-3}},
+        {"ROBSIM2", 0.02, {6.0e-3, 4.0e-3, 5.0e-3}},
+        {"ROBSIM2", 0.01, {4.0e-3, 3.0e-3, 3.0e-3}},
+        {"ROBSIM3", 0.02, {6.0e-3, 4.2e-3, 5.0e-3}},
+        {"ROBSIM3", 0.01, {4.2e-3, 3.0e-3, 3.5e-3}},
+        {"ROBSIM3", 0.005, {3.0e-3, 2.2e-3, 2.5e-3}},
+        {"ROBSIM2N", -0.10, {13.0e-3, 10.0e-3, 10.5e-3}},
+        {"ROBSIM2N", -0.05, {9.0e-3, 6.5e-3, 7.5e-3}},
+        {"ROBSIM2N", -0.02, {6.0e-3, 4.5e-3, 5.0e-3}},
+    };
+    return t;
+}
+
+RunOptions program_options(const std::string &program) {
+    RunOptions o;
+    if (program == "ROBSIM1") { // DELT = 0.00005, DELS = 0.00025
+        o.tick_s = 50e-6;
+        o.sample_divider = 5;
+    } else if (program == "ROBSIM2" || program == "ROBSIM2N") { // DELT = 0.00001, DELS = 0.00005
+        o.tick_s = 10e-6;
+        o.sample_divider = 5;
+    } else if (program == "ROBSIM3") { // DELT = 0.0000025, DELS = 0.00001
+        o.tick_s = 2.5e-6;
+        o.sample_divider = 4;
+    } else {
+        throw std::invalid_argument("unknown DSL program '" + program + "'");
+    }
+    return o;
+}
+
+std::vector<SweepEntry> sweep_table_4_2(unsigned threads, bool progress) {
+    std::vector<SweepEntry> jobs;
+    for (const auto &row : table_4_2()) {
+        for (int axis = 0; axis < 3; axis++) {
+            jobs.push_back({row.program, axis, row.size_in, -1.0, row.thesis_s[axis]});
+        }
+    }
+    if (threads == 0) {
+        threads = std::max(1u, std::thread::hardware_concurrency());
+    }
+    std::atomic<size_t> next{0}, done{0};
+    std::mutex err_mu;
+    std::string first_error;
+    auto worker = [&] {
+        for (size_t i; (i = next++) < jobs.size();) {
+            auto &j = jobs[i];
+            try {
+                j.time_s = run_step(j.axis, j.size_in, program_options(j.program)).time_s;
+            } catch (const std::exception &e) {
+                std::lock_guard<std::mutex> lk(err_mu);
+                first_error = e.what();
+            }
+            const size_t d = ++done;
+            if (progress) {
+                std::lock_guard<std::mutex> lk(err_mu);
+                std::fprintf(stderr, "\rsweep steps: %zu/%zu", d, jobs.size());
+                if (d == jobs.size()) {
+                    std::fprintf(stderr, "\n");
+                }
+            }
+        }
+    };
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < threads; t++) {
+        pool.emplace_back(worker);
+    }
+    for (auto &t : pool) {
+        t.join();
+    }
+    if (!first_error.empty()) {
+        throw std::runtime_error(first_error);
+    }
+    return jobs;
+}
+
+} // namespace pfr::run
