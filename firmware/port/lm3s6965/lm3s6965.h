@@ -1,0 +1,66 @@
+/* LM3S6965 and Cortex-M3 core registers used by this port; private to firmware/port/lm3s6965. */
+/* SPDX-License-Identifier: MIT */
+#ifndef PFR_LM3S6965_H
+#define PFR_LM3S6965_H
+
+#include <stdint.h>
+
+/* System clock in Hz. Default 12000000: the chip leaves reset on its internal oscillator
+ * (12 MHz nominal, +-30% on silicon) and this port does not touch RCC/PLL yet. QEMU's
+ * lm3s6965evb clocks the core at 200 MHz / (SYSDIV + 1) = 12.5 MHz from the reset RCC value, so
+ * hal_time_us() runs ~4% fast there (measured: 4 s counted in ~3.86 s of host time). Nothing in
+ * the self-test depends on absolute time. Must be a multiple of 1000. */
+#ifndef LM3S_SYSCLK_HZ
+#define LM3S_SYSCLK_HZ 12000000u
+#endif
+
+/* UART0 line rate in baud. Default 115200; QEMU ignores it. */
+#ifndef LM3S_UART0_BAUD
+#define LM3S_UART0_BAUD 115200u
+#endif
+
+static inline void mmio_write(uint32_t addr, uint32_t v) {
+    *(volatile uint32_t *)(uintptr_t)addr = v;
+}
+static inline uint32_t mmio_read(uint32_t addr) {
+    return *(volatile const uint32_t *)(uintptr_t)addr;
+}
+
+/* Cortex-M3 System Control Space (ARMv7-M ARM B3.2, B3.3). */
+#define SYST_CSR 0xE000E010u /* SysTick control and status */
+#define SYST_CSR_ENABLE (1u << 0)
+#define SYST_CSR_TICKINT (1u << 1)
+#define SYST_CSR_CLKSOURCE (1u << 2) /* 1: processor clock */
+#define SYST_RVR 0xE000E014u         /* reload value, 24 bits */
+#define SYST_CVR 0xE000E018u         /* current value, counts down */
+#define SCB_ICSR 0xE000ED04u
+#define SCB_ICSR_PENDSTSET (1u << 26)
+#define SCB_ICSR_VECTACTIVE_MASK 0x1FFu
+
+/* System control (LM3S6965 datasheet, System Control chapter). */
+#define SYSCTL_RCGC1 0x400FE104u /* run-mode clock gating 1 */
+#define SYSCTL_RCGC1_UART0 (1u << 0)
+#define SYSCTL_RCGC2 0x400FE108u /* run-mode clock gating 2 */
+#define SYSCTL_RCGC2_GPIOA (1u << 0)
+
+/* GPIO port A: PA0 = U0Rx, PA1 = U0Tx as the alternate function. */
+#define GPIOA_AFSEL 0x40004420u
+#define GPIOA_DEN 0x4000451Cu
+#define GPIOA_UART0_PINS 0x3u
+
+/* UART0, ARM PrimeCell PL011-compatible. */
+#define UART0_DR 0x4000C000u
+#define UART0_FR 0x4000C018u
+#define UART_FR_BUSY (1u << 3)
+#define UART_FR_TXFF (1u << 5)
+#define UART0_IBRD 0x4000C024u
+#define UART0_FBRD 0x4000C028u
+#define UART0_LCRH 0x4000C02Cu
+#define UART_LCRH_FEN (1u << 4)
+#define UART_LCRH_WLEN8 (3u << 5)
+#define UART0_CTL 0x4000C030u
+#define UART_CTL_UARTEN (1u << 0)
+#define UART_CTL_TXE (1u << 8)
+#define UART_CTL_RXE (1u << 9)
+
+#endif

@@ -1,0 +1,54 @@
+/* SysTick as a free-running microsecond clock: a 1 ms interrupt plus the sub-millisecond count. */
+/* SPDX-License-Identifier: MIT */
+#include "systick.h"
+
+#include "lm3s6965.h"
+
+/* Cycles per SysTick period (1 ms). */
+#define SYSTICK_CYCLES_PER_MS (LM3S_SYSCLK_HZ / 1000u)
+
+_Static_assert(LM3S_SYSCLK_HZ % 1000u == 0u, "LM3S_SYSCLK_HZ must be a multiple of 1000");
+_Static_assert(SYSTICK_CYCLES_PER_MS - 1u <= 0xFFFFFFu, "SysTick reload is 24 bits");
+/* (cycles * 1000) in systick_us() must not overflow 32 bits. */
+_Static_assert(SYSTICK_CYCLES_PER_MS <= UINT32_MAX / 1000u, "SysTick period too long");
+
+static volatile uint32_t s_ms;
+
+void SysTick_Handler(void);
+void SysTick_Handler(void) {
+    s_ms = s_ms + 1u;
+}
+
+void systick_init(void) {
+    mmio_write(SYST_CSR, 0u);
+    mmio_write(SYST_RVR, SYSTICK_CYCLES_PER_MS - 1u);
+    mmio_write(SYST_CVR, 0u); /* any write clears the counter */
+    s_ms = 0u;
+    mmio_write(SYST_CSR, SYST_CSR_CLKSOURCE | SYST_CSR_TICKINT | SYST_CSR_ENABLE);
+}
+
+static inline uint32_t irq_save(void) {
+    uint32_t primask;
+    __asm__ volatile("mrs %0, primask\n\tcpsid i" : "=r"(primask)::"memory");
+    return primask;
+}
+
+static inline void irq_restore(uint32_t primask) {
+    __asm__ volatile("msr primask, %0" ::"r"(primask) : "memory");
+}
+
+uint32_t systick_us(void) {
+    /* With interrupts masked, a reload that has happened but not yet been counted shows as a
+     * pending SysTick; count it here and re-read the counter, which is then past the reload. */
+    const uint32_t primask = irq_save();
+    uint32_t ms = s_ms;
+    uint32_t cvr = mmio_read(SYST_CVR);
+    if ((mmio_read(SCB_ICSR) & SCB_ICSR_PENDSTSET) != 0u) {
+        ms += 1u;
+        cvr = mmio_read(SYST_CVR);
+    }
+    irq_restore(primask);
+    const uint32_t elapsed = (SYSTICK_CYCLES_PER_MS - 1u) - cvr; /* cycles into this ms */
+    /* ms * 1000 wraps modulo 2^32 exactly like the us count, so the result is continuous. */
+    return ms * 1000u + (elapsed * 1000u) / SYSTICK_CYCLES_PER_MS;
+}
