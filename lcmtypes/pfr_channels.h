@@ -11,5 +11,6 @@
 #define PFR_CH_CONTROL "PFR_CONTROL"     /* mcu_control_t, host -> MCU */
 #define PFR_CH_STATUS "PFR_STATUS"       /* mcu_status_t, MCU -> host */
 #define PFR_CH_TRUTH "PFR_TRUTH"         /* plant_truth_t, written to the run log only */
+#define PFR_CH_RUN_INFO "PFR_RUN_INFO"   /* run_info_t, first event of every run log */
 
 #endif

@@ -23,25 +23,25 @@ typedef enum { SEQ_EXC_STEP = 0, SEQ_EXC_RAMP = 1 } seq_excitation_t;
 /* Per-joint servo gains (the thesis' computer model, Ch. III.B). */
 typedef struct {
     q16_t k;  /* velocity-loop feedback gain K, dimensionless; default 1.0 */
-    q16_t k1; /* curve scaling constant K1, dimensionless; default 0.6 */
+    q16_t k1; /* curve scaling constant K1, dimensionless; default 0.6; (0, 2] */
     q16_t k2; /* amplifier gain K2, V per rad/s; default 10000 */
     q16_t km; /* model motor constant KM, rad/s^2 per V; default 59.29 / 90.25 / 77.44; (0, 1000] */
     q16_t vsat; /* amplifier saturation VSAT, V; default 150; (0, 200] */
 } servo_params_t;
 
 typedef struct {
-    uint32_t version;    /* CTL_CONFIG_VERSION */
-    uint32_t num_joints; /* joints in use, 1..CTL_MAX_JOINTS; default 3 */
-    uint32_t tick_ns;    /* servo tick, ns; default 50000 (50 us); range 1000..1000000 */
-    uint32_t
-        sample_divider;   /* model resync every this many ticks (T = tick * divider); default 5 */
-    uint32_t method;      /* seq_method_t; default position */
-    uint32_t excitation;  /* seq_excitation_t; default step */
-    uint32_t tv_ticks;    /* RAMP rise time TV in ticks; default 150 (7.5 ms); >= 1 */
-    uint32_t tstep_ticks; /* velocity method: ticks per waypoint; default 160 (8 ms); >= 1 */
-    uint32_t adapt_km;    /* 1: the listing's KM re-estimation in SAMPLE; default 0 (off) */
-    q16_t valmin;         /* position method: advance when every |E| < VALMIN, rad; default 0.001 */
-    q16_t pos_limit;      /* |waypoint| and |measured position| limit, rad; default 2*pi*16 */
+    uint32_t version;        /* CTL_CONFIG_VERSION */
+    uint32_t num_joints;     /* joints in use, 1..CTL_MAX_JOINTS; default 3 */
+    uint32_t tick_ns;        /* servo tick, ns; default 50000 (50 us); range 1000..1000000 */
+    uint32_t sample_divider; /* model resync every this many ticks; T = tick * divider <= 1 s;
+                                default 5 */
+    uint32_t method;         /* seq_method_t; default position */
+    uint32_t excitation;     /* seq_excitation_t; default step */
+    uint32_t tv_ticks;       /* RAMP rise time TV in ticks; default 150 (7.5 ms); >= 1 */
+    uint32_t tstep_ticks;    /* velocity method: ticks per waypoint; default 160 (8 ms); >= 1 */
+    uint32_t adapt_km;       /* 1: the listing's KM re-estimation in SAMPLE; default 0 (off) */
+    q16_t valmin;    /* position method: advance when every |E| < VALMIN, rad; default 0.001 */
+    q16_t pos_limit; /* |waypoint| and |measured position| limit, rad; default 2*pi*16 */
     servo_params_t joint[CTL_MAX_JOINTS];
 } ctl_config_t;
 

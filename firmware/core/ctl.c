@@ -13,7 +13,9 @@ static ctl_status_t validate(const ctl_config_t *cfg) {
         return CTL_ERR_JOINTS;
     }
     if (cfg->tick_ns < 1000u || cfg->tick_ns > 1000000u || cfg->sample_divider < 1u ||
-        cfg->sample_divider > 10000u) {
+        cfg->sample_divider > 10000u ||
+        (uint64_t)cfg->tick_ns * cfg->sample_divider > 1000000000u) {
+        /* T = tick * divider <= 1 s, so it fits the servo's uint32 ns. */
         return CTL_ERR_TICK;
     }
     /* pos_limit <= 16000 rad keeps every difference of two positions inside int32. */
@@ -90,7 +92,7 @@ void ctl_tick(ctl_t *c, const ctl_input_t *in, ctl_output_t *out) {
         }
     } else {
         const bool sample = (c->tick % c->cfg.sample_divider) == 0u;
-        q16_t abs_err[CTL_MAX_JOINTS];
+        q16_t abs_err[CTL_MAX_JOINTS] = {0};
         for (uint32_t j = 0; j < nj; j++) {
             if (sample) {
                 servo_sample(&c->servo[j], &c->k[j], in->pos[j], in->vel[j]);

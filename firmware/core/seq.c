@@ -183,7 +183,13 @@ void seq_step(seq_t *s, const q16_t *abs_err, q16_t *ref, seq_events_t *ev) {
     ev->done_first = 0u;
     ev->done_count = 0u;
     ev->underrun = false;
-    if (s->state == SEQ_RUNNING) {
+    if (s->state == SEQ_DONE) {
+        /* A velocity-method waypoint can be done before its RAMP has risen: finish the rise, so
+         * DONE holds the last waypoint itself. */
+        for (uint32_t j = 0; j < s->num_joints; j++) {
+            ramp_tick(&s->ramp[j], s->target[j]);
+        }
+    } else if (s->state == SEQ_RUNNING) {
         if (!s->waiting && active_done(s, abs_err)) {
             note_done(ev, s->active);
             s->waiting = true;

@@ -22,9 +22,11 @@
  * ranges: positions <= 2*pi*16 ~ 100.5 rad, velocities <= 2000 rad/s, KM <= 1000, VSAT <= 200 V,
  * tick <= 1 ms):
  *   E        |R - C| <= 201 rad                       -> saturating subtract, fits q16
- *   sqrt|E|  <= 14.2                                  -> q16_sqrt, exact rounding
- *   A*K1     sqrt(2*1000*200) * K1 <= 633 * K1 (K1 <= 10) -> q16
- *   X'       <= 6325*14.2 would overflow q16 only for K1 > 3.6: q16_mul_sat saturates
+ *   sqrt|E|  <= 14.2, taken as round(sqrt(|E_raw| * 2^32)) = sqrt|E| * 2^24 < 2^31.5, so the
+ *            curve is exact to 2^-25 rad^0.5 (rounding sqrt to q16 first would cost A*K1/2 LSB)
+ *   A*K1     sqrt(2*1000*200) * K1 <= 633 * K1 <= 1265 (K1 <= 2), Q.20: < 2^30.3
+ *   X'       A*K1 * sqrt|E|: < 2^30.3 * 2^31.5 = 2^61.8 before the shift by 28; saturated to
+ *            q16 (only reachable for K1 > 1.6 at the largest KM, VSAT and E)
  *   K*C'     q16_mul_sat (K <= 10)
  *   K2*XE    int32*int32 -> int64 < 2^62, clamped to +-VSAT
  *   dV'      V * KM*tick: |V| <= 200*2^16 < 2^24, KM*tick (q32) <= 1000*1e-3*2^32 = 2^32 -> < 2^56
@@ -52,25 +54,26 @@ static q32_t kmt_of(q16_t km, uint32_t tick_ns) {
 }
 
 bool servo_consts_init(servo_consts_t *k, const servo_params_t *p, const ctl_config_t *cfg) {
+    /* K1 > 1 would ask for more deceleration than the model has; 2 leaves room to experiment. */
     if (p->km <= 0 || p->km > 1000 * Q16_ONE || p->vsat <= 0 || p->vsat > 200 * Q16_ONE ||
-        p->k2 <= 0 || p->k1 <= 0 || p->k1 > 10 * Q16_ONE || p->k < 0 || p->k > 10 * Q16_ONE) {
+        p->k2 <= 0 || p->k1 <= 0 || p->k1 > 2 * Q16_ONE || p->k < 0 || p->k > 10 * Q16_ONE) {
         return false;
     }
-    /* A = sqrt(2*KM*VSAT): km_raw*vsat_raw = KM*VSAT*2^32 <= 2^49.6; sqrt of that times 2 is A
-     * in q16. Rounded to nearest like q16_sqrt. */
-    const uint64_t x = 2u * (uint64_t)(uint32_t)p->km * (uint64_t)(uint32_t)p->vsat;
+    /* A = sqrt(2*KM*VSAT) in Q.20: km_raw*vsat_raw = KM*VSAT*2^32, times 2 and 2^8 is
+     * 2*KM*VSAT*2^40 <= 2^58.6, whose square root is A*2^20. Rounded to nearest. */
+    const uint64_t x = (2u * (uint64_t)(uint32_t)p->km * (uint64_t)(uint32_t)p->vsat) << 8;
     uint64_t a = fix_isqrt64(x);
     if (x > a * a + a) {
         a++;
     }
-    k->ak1 = q16_mul_sat((q16_t)a, p->k1);
+    k->ak1_q20 = fix_rshift_round((int64_t)a * (int64_t)p->k1, 16u);
     k->k = p->k;
     k->k2 = p->k2;
     k->vsat = p->vsat;
     k->half_t = (q32_t)fix_muldiv_u64(cfg->tick_ns, 1u << 31, 1000000000u);
     k->valmin = cfg->valmin;
     k->tick_ns = cfg->tick_ns;
-    k->sample_ns = cfg->tick_ns * cfg->sample_divider;
+    k->sample_ns = cfg->tick_ns * cfg->sample_divider; /* ctl_init keeps this < 2^32 */
     k->adapt_km = cfg->adapt_km != 0u;
     return true;
 }
@@ -141,7 +144,12 @@ void servo_sample(servo_t *s, const servo_consts_t *k, q16_t cr, q16_t crd) {
 
 void servo_drive(servo_t *s, const servo_consts_t *k, q16_t r, servo_out_t *out) {
     const q16_t e = q16_sub_sat(r, s->c);
-    const q16_t mag = q16_mul_sat(k->ak1, q16_sqrt(q16_abs_sat(e)));
+    const uint64_t ue = (uint64_t)(uint32_t)q16_abs_sat(e) << 32;
+    uint64_t sq24 = fix_isqrt64(ue); /* sqrt|E| * 2^24, rounded to nearest below */
+    if (ue > sq24 * sq24 + sq24) {
+        sq24++;
+    }
+    const q16_t mag = q16_sat64(fix_rshift_round(k->ak1_q20 * (int64_t)sq24, 28u));
     const q16_t xd = (e < 0) ? -mag : mag; /* mag >= 0 and <= Q16_MAX: negation is safe */
     const q16_t xe = q16_sub_sat(xd, q16_mul_sat(k->k, s->cd));
     const q16_t v = q16_clamp(fix_rshift_round((int64_t)k->k2 * (int64_t)xe, 16u), k->vsat);

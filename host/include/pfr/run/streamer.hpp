@@ -32,6 +32,8 @@ class Streamer {
     bool all_sent() const { return next_point_ == points_.size() && sent_end_; }
     bool all_acked() const { return all_sent() && acked_ + 1 == next_seq_; }
     int32_t acked() const { return acked_; }
+    // Chunks sent and not yet acknowledged.
+    size_t in_flight() const { return inflight_.size(); }
     uint64_t retransmits() const { return retransmits_; }
     size_t points() const { return points_.size(); }
 

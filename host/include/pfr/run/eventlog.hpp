@@ -1,0 +1,55 @@
+// Run logs in the LCM event-log format (readable by lcm-logplayer), written atomically, and read
+// back into a Trace for reports and checks.
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "pfr/run/trace.hpp"
+#include "pfr/run_info_t.hpp"
+
+namespace pfr::run {
+
+// Writes events to PATH.part and renames it to PATH on close(), so a log is either whole or
+// absent under its name. Throws std::runtime_error naming the file on any I/O error.
+class EventLogWriter {
+  public:
+    explicit EventLogWriter(std::string path);
+    ~EventLogWriter(); // closes (renaming) if still open
+    EventLogWriter(const EventLogWriter &) = delete;
+    EventLogWriter &operator=(const EventLogWriter &) = delete;
+
+    void write(const std::string &channel, const std::vector<uint8_t> &bytes, int64_t utime);
+    void close();
+    uint64_t events() const { return events_; }
+    const std::string &path() const { return path_; }
+
+  private:
+    std::string path_;
+    void *log_ = nullptr; // lcm_eventlog_t
+    uint64_t events_ = 0;
+};
+
+// A log that cannot be used: missing, empty, truncated, or not a pfr run.
+struct LogError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+struct LogContents {
+    pfr::run_info_t info;
+    Trace trace;                      // every tick (no decimation), advances from the commands
+    uint64_t ticks = 0;               // commands applied (one per tick)
+    uint64_t command_hash = 0;        // FNV-1a 64 over the applied commands' voltages, as Session
+    std::vector<uint32_t> done_order; // waypoint indices in the order they completed
+    uint64_t events = 0;
+    std::string final_state; // idle/running/done/fault of the last command
+};
+
+// Reads a run log. Commands are taken once per tick, in tick order (re-sent duplicates are
+// skipped), each paired with the plant truth of that tick. Throws LogError naming the file.
+LogContents read_log(const std::string &path);
+
+} // namespace pfr::run

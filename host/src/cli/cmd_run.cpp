@@ -1,0 +1,184 @@
+// `pfr run`: one path through the servo, in SIL (in-process) or HIL (pfr-plant + pfr-mcu over LCM),
+// leaving run.lcmlog, trace.csv and summary.json (and the report) in the output directory.
+// SPDX-License-Identifier: MIT
+#include "command.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sys/stat.h>
+#include <thread>
+
+#include "pfr/run/args.hpp"
+#include "pfr/run/eventlog.hpp"
+#include "pfr/run/outputs.hpp"
+#include "pfr/run/process.hpp"
+#include "pfr/run/sil.hpp"
+#include "pfr_channels.h"
+
+namespace {
+using pfr::cli::BadInput;
+
+struct Args {
+    pfr::run::RunArgs run;
+    std::string mode = "sil";
+    bool quiet = false;
+};
+
+std::vector<std::string> plant_argv(const pfr::run::RunArgs &a) {
+    auto num = [](double v) {
+        char b[40];
+        std::snprintf(b, sizeof(b), "%.17g", v);
+        return std::string(b);
+    };
+    std::vector<std::string> v = {a.path,
+                                  "--robot",
+                                  a.robot,
+                                  "--method",
+                                  a.method,
+                                  "--interval",
+                                  num(a.interval_s),
+                                  "--excitation",
+                                  a.excitation,
+                                  "--tv",
+                                  num(a.tv_s),
+                                  "--valmin",
+                                  num(a.valmin_rad),
+                                  "--tick",
+                                  num(a.tick_s),
+                                  "--sample-divider",
+                                  std::to_string(a.sample_divider),
+                                  "--substeps",
+                                  std::to_string(a.substeps),
+                                  "--settle",
+                                  num(a.settle_s),
+                                  "--max-time",
+                                  num(a.max_time_s),
+                                  "--out",
+                                  a.out,
+                                  "--command-timeout-ms",
+                                  num(a.command_timeout_ms),
+                                  "--max-rerequests",
+                                  std::to_string(a.max_rerequests),
+                                  "--seed",
+                                  std::to_string(a.seed),
+                                  "--run-id",
+                                  std::to_string(a.run_id),
+                                  "--drop",
+                                  num(a.drop),
+                                  "--dup",
+                                  num(a.dup),
+                                  "--progress"};
+    if (a.adapt_km) {
+        v.push_back("--adapt-km");
+    }
+    if (a.realtime) {
+        v.push_back("--realtime");
+    }
+    if (!a.lcm_url.empty()) {
+        v.insert(v.end(), {"--lcm-url", a.lcm_url});
+    }
+    return v;
+}
+
+// SIL: the session in this process, logging to OUT/run.lcmlog.
+pfr::run::RunMeta run_sil(const pfr::run::RunArgs &a, const pfr::run::RunSpec &spec) {
+    pfr::run::EventLogWriter log(a.out + "/run.lcmlog");
+    pfr::run::Session session(spec);
+    session.set_sink([&](const std::string &ch, const std::vector<uint8_t> &b, int64_t t) {
+        log.write(ch, b, t);
+    });
+    session.log(PFR_CH_RUN_INFO, pfr::run::make_run_info(a, spec, "sil"));
+    const auto r = pfr::run::run_sil(session);
+    log.close();
+    return {"sil", pfr::run::to_string(r.outcome), r.message, r.wall_time_s, r.command_hash};
+}
+
+// HIL: pfr-mcu and pfr-plant as two processes (in a private network namespace unless --lcm-url).
+pfr::run::RunMeta run_hil(const pfr::run::RunArgs &a) {
+    if (a.lcm_url.empty()) {
+        pfr::run::enter_private_netns();
+    }
+    const std::string dir = pfr::run::self_dir();
+    std::remove((a.out + "/plant.json").c_str());
+    std::vector<std::string> mcu_args;
+    if (!a.lcm_url.empty()) {
+        mcu_args = {"--lcm-url", a.lcm_url};
+    }
+    if (a.drop > 0 || a.dup > 0) {
+        char b[64];
+        std::snprintf(b, sizeof(b), "%.17g", a.drop);
+        mcu_args.insert(mcu_args.end(), {"--drop", b});
+        std::snprintf(b, sizeof(b), "%.17g", a.dup);
+        mcu_args.insert(mcu_args.end(), {"--dup", b, "--seed", std::to_string(a.seed + 1)});
+    }
+    pfr::run::Child mcu(dir + "/pfr-mcu", mcu_args);
+    pfr::run::Child plant(dir + "/pfr-plant", plant_argv(a));
+    const int rc = plant.wait();
+    mcu.terminate();
+    nlohmann::json pj;
+    std::ifstream f(a.out + "/plant.json");
+    if (f) {
+        pj = nlohmann::json::parse(f, nullptr, false);
+    }
+    if (!pj.is_object()) {
+        throw std::runtime_error("pfr-plant exited with status " + std::to_string(rc) +
+                                 " without a result");
+    }
+    const uint64_t hash = std::stoull(pj.value("command_hash", std::string("0x0")), nullptr, 16);
+    return {"hil", pj.value("outcome", std::string("?")), pj.value("message", std::string()),
+            pj.value("wall_time_s", 0.0), hash};
+}
+
+const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
+    auto a = std::make_shared<Args>();
+    auto *sub = app.add_subcommand(
+        "run", "Run a path through the servo: SIL (firmware in this process) or HIL (pfr-plant "
+               "and pfr-mcu over LCM, in a private network namespace unless --lcm-url). Writes "
+               "OUT/run.lcmlog, OUT/trace.csv, OUT/summary.json.");
+    pfr::run::add_run_options(sub, a->run);
+    sub->add_option("--mode", a->mode, "sil or hil")
+        ->check(CLI::IsMember({"sil", "hil"}))
+        ->capture_default_str();
+    pfr::run::add_hil_options(sub, a->run);
+    sub->add_flag("-q,--quiet", a->quiet, "no summary line on stdout");
+    return [a] {
+        pfr::run::RunSpec spec;
+        try {
+            spec = pfr::run::make_spec(a->run);
+            (void)pfr::run::make_hil_options(a->run);
+        } catch (const std::invalid_argument &e) {
+            throw BadInput(e.what());
+        }
+        mkdir(a->run.out.c_str(), 0755);
+        struct stat st {};
+        if (stat(a->run.out.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+            throw BadInput("--out: cannot create directory " + a->run.out);
+        }
+        const auto meta = a->mode == "sil" ? run_sil(a->run, spec) : run_hil(a->run);
+        const auto log = pfr::run::read_log(a->run.out + "/run.lcmlog");
+        const auto summary = pfr::run::make_summary(log, meta);
+        pfr::run::write_trace_csv(a->run.out + "/trace.csv", log.trace);
+        pfr::run::write_file_atomic(a->run.out + "/summary.json", summary.dump(2) + "\n");
+        if (!a->quiet) {
+            const auto &pe = summary["peak_path_error_in"];
+            std::printf("%s %s: %s, %zu points, %llu ticks, completion %.4f s, peak path error "
+                        "[%.3f %.3f %.3f] mil, rt x%.0f, hash %s -> %s\n",
+                        meta.mode.c_str(), a->run.path.c_str(), meta.outcome.c_str(),
+                        spec.waypoints_in.size(), static_cast<unsigned long long>(log.ticks),
+                        summary["completion_time_s"].get<double>(), pe[0].get<double>() * 1e3,
+                        pe[1].get<double>() * 1e3, pe[2].get<double>() * 1e3,
+                        summary["real_time_factor"].get<double>(),
+                        summary["command_hash"].get<std::string>().c_str(), a->run.out.c_str());
+        }
+        if (meta.outcome != "done") {
+            std::cerr << "pfr run: " << meta.outcome << ": " << meta.message << "\n";
+            return pfr::cli::kFailed;
+        }
+        return pfr::cli::kOk;
+    };
+});
+} // namespace

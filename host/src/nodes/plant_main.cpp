@@ -1,0 +1,73 @@
+// pfr-plant: the plant simulator node, master of simulated time, in lock-step with pfr-mcu over
+// LCM. SPDX-License-Identifier: MIT
+#include <cstdio>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sys/stat.h>
+
+#include "pfr/run/args.hpp"
+#include "pfr/run/eventlog.hpp"
+#include "pfr/run/outputs.hpp"
+#include "pfr_channels.h"
+
+int main(int argc, char **argv) {
+    pfr::run::RunArgs a;
+    bool progress = false;
+    CLI::App app{"pfr-plant: the cartesian plant node. Streams the path's waypoints to pfr-mcu, "
+                 "publishes the sensor state for each tick and waits for its drive command "
+                 "(lock-step), logs every message to OUT/run.lcmlog and its result to "
+                 "OUT/plant.json."};
+    pfr::run::add_run_options(&app, a);
+    pfr::run::add_hil_options(&app, a);
+    app.add_flag("--progress", progress, "a progress line on stderr every second");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError &e) {
+        return app.exit(e) == 0 ? 0 : 2;
+    }
+    pfr::run::RunSpec spec;
+    pfr::run::HilOptions hil;
+    try {
+        spec = pfr::run::make_spec(a);
+        hil = pfr::run::make_hil_options(a);
+    } catch (const std::exception &e) {
+        std::cerr << "pfr-plant: " << e.what() << "\n";
+        return 2;
+    }
+    hil.progress = progress;
+    mkdir(a.out.c_str(), 0755);
+    try {
+        pfr::run::EventLogWriter log(a.out + "/run.lcmlog");
+        pfr::run::Session session(spec, hil.retransmit_s);
+        session.set_sink([&](const std::string &ch, const std::vector<uint8_t> &b, int64_t t) {
+            log.write(ch, b, t);
+        });
+        session.log(PFR_CH_RUN_INFO, pfr::run::make_run_info(a, spec, "hil"));
+        pfr::run::HilStats stats;
+        const auto r = pfr::run::run_hil_plant(session, hil, &stats);
+        log.close();
+        nlohmann::json j = {{"outcome", pfr::run::to_string(r.outcome)},
+                            {"message", r.message},
+                            {"ticks", r.ticks},
+                            {"completion_time_s", r.completion_time_s},
+                            {"command_hash", pfr::run::hash_hex(r.command_hash)},
+                            {"wall_time_s", r.wall_time_s},
+                            {"rerequests", stats.rerequests},
+                            {"missed_deadlines", stats.missed_deadlines},
+                            {"dropped", stats.dropped},
+                            {"duplicated", stats.duplicated},
+                            {"rejected", stats.rejected},
+                            {"stale_commands", session.stale_commands()},
+                            {"chunk_retransmits", session.streamer().retransmits()}};
+        pfr::run::write_file_atomic(a.out + "/plant.json", j.dump(2) + "\n");
+        if (r.outcome != pfr::run::Outcome::kDone) {
+            std::cerr << "pfr-plant: run failed (" << pfr::run::to_string(r.outcome)
+                      << "): " << r.message << "\n";
+            return 1;
+        }
+    } catch (const std::exception &e) {
+        std::cerr << "pfr-plant: " << e.what() << "\n";
+        return 1;
+    }
+    return 0;
+}

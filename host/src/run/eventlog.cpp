@@ -1,0 +1,191 @@
+// LCM event-log writing (atomic) and reading back into a Trace.
+// SPDX-License-Identifier: MIT
+#include "pfr/run/eventlog.hpp"
+
+#include <cstdio>
+#include <lcm/eventlog.h>
+#include <sys/stat.h>
+
+#include "pfr/drive_command_t.hpp"
+#include "pfr/plant_truth_t.hpp"
+#include "pfr_channels.h"
+
+namespace pfr::run {
+
+EventLogWriter::EventLogWriter(std::string path) : path_(std::move(path)) {
+    const std::string part = path_ + ".part";
+    std::remove(part.c_str());
+    log_ = lcm_eventlog_create(part.c_str(), "w");
+    if (log_ == nullptr) {
+        throw std::runtime_error(part + ": cannot create the run log");
+    }
+}
+
+EventLogWriter::~EventLogWriter() {
+    try {
+        close();
+    } catch (...) {
+        // destructor: the .part file stays behind, which says the log is incomplete
+    }
+}
+
+void EventLogWriter::write(const std::string &channel, const std::vector<uint8_t> &bytes,
+                           int64_t utime) {
+    if (log_ == nullptr) {
+        throw std::runtime_error(path_ + ": write after close");
+    }
+    lcm_eventlog_event_t ev{};
+    ev.eventnum = static_cast<int64_t>(events_);
+    ev.timestamp = utime;
+    ev.channellen = static_cast<int32_t>(channel.size());
+    ev.datalen = static_cast<int32_t>(bytes.size());
+    ev.channel = const_cast<char *>(channel.c_str());
+    ev.data = const_cast<uint8_t *>(bytes.data());
+    if (lcm_eventlog_write_event(static_cast<lcm_eventlog_t *>(log_), &ev) != 0) {
+        throw std::runtime_error(path_ + ".part: write failed (disk full?)");
+    }
+    events_++;
+}
+
+void EventLogWriter::close() {
+    if (log_ == nullptr) {
+        return;
+    }
+    lcm_eventlog_destroy(static_cast<lcm_eventlog_t *>(log_));
+    log_ = nullptr;
+    const std::string part = path_ + ".part";
+    if (std::rename(part.c_str(), path_.c_str()) != 0) {
+        throw std::runtime_error(path_ + ": cannot rename " + part + " into place");
+    }
+}
+
+namespace {
+const char *state_name(int s) {
+    switch (s) {
+    case 0:
+        return "idle";
+    case 1:
+        return "running";
+    case 2:
+        return "done";
+    case 3:
+        return "fault";
+    }
+    return "?";
+}
+} // namespace
+
+LogContents read_log(const std::string &path) {
+    struct stat st {};
+    if (stat(path.c_str(), &st) != 0) {
+        throw LogError(path + ": no such file");
+    }
+    if (st.st_size == 0) {
+        throw LogError(path + ": empty file, not an LCM log");
+    }
+    lcm_eventlog_t *log = lcm_eventlog_create(path.c_str(), "r");
+    if (log == nullptr) {
+        throw LogError(path + ": cannot open");
+    }
+    LogContents out;
+    bool have_info = false;
+    int64_t next_tick = 0;
+    uint64_t hash = 1469598103934665603ull;
+    double ro = 0.5;
+    for (;;) {
+        lcm_eventlog_event_t *ev = lcm_eventlog_read_next_event(log);
+        if (ev == nullptr) {
+            break;
+        }
+        out.events++;
+        const std::string ch(ev->channel, static_cast<size_t>(ev->channellen));
+        const auto *data = ev->data;
+        const int len = ev->datalen;
+        if (ch == PFR_CH_RUN_INFO) {
+            if (out.info.decode(data, 0, len) < 0) {
+                lcm_eventlog_free_event(ev);
+                lcm_eventlog_destroy(log);
+                throw LogError(path + ": event " + std::to_string(out.events) +
+                               ": PFR_RUN_INFO does not decode");
+            }
+            have_info = true;
+            ro = out.info.ro;
+            out.trace.name = out.info.path;
+            out.trace.tick_s = out.info.tick_s;
+            out.trace.waypoints_in.clear();
+            for (const auto &w : out.info.waypoints_in) {
+                out.trace.waypoints_in.push_back({w[0], w[1], w[2]});
+            }
+        } else if (ch == PFR_CH_COMMAND) {
+            pfr::drive_command_t c{};
+            if (c.decode(data, 0, len) < 0 || c.tick != next_tick || !have_info ||
+                c.run_id != out.info.run_id) {
+                lcm_eventlog_free_event(ev);
+                continue; // a re-sent or stale command: the plant applied the first one only
+            }
+            // The plant logs a tick's truth right after applying its command.
+            lcm_eventlog_free_event(ev);
+            ev = lcm_eventlog_read_next_event(log);
+            if (ev == nullptr) {
+                break; // a command whose truth never came: the plant stopped here
+            }
+            out.events++;
+            const std::string ch2(ev->channel, static_cast<size_t>(ev->channellen));
+            pfr::plant_truth_t t{};
+            if (ch2 != PFR_CH_TRUTH || t.decode(ev->data, 0, ev->datalen) < 0 || t.tick != c.tick) {
+                lcm_eventlog_free_event(ev);
+                continue;
+            }
+            for (int j = 0; j < 3; j++) {
+                const auto u = static_cast<uint32_t>(c.volt[j]);
+                for (int s = 0; s < 32; s += 8) {
+                    hash ^= (u >> s) & 0xFFu;
+                    hash *= 1099511628211ull;
+                }
+            }
+            TraceSample s;
+            s.tick = static_cast<uint64_t>(c.tick);
+            s.t = t.t;
+            for (size_t j = 0; j < 3; j++) {
+                s.ref_in[j] = c.ref[j] / 65536.0 * ro;
+                s.model_in[j] = c.model_pos[j] / 65536.0 * ro;
+                s.tip_in[j] = t.tip_pos[j];
+                s.tip_vel_in_s[j] = t.tip_vel[j];
+                s.volt[j] = t.volt[j];
+                s.current_a[j] = t.current[j];
+            }
+            s.wp_index = c.wp_index < 0 ? UINT32_MAX : static_cast<uint32_t>(c.wp_index);
+            out.trace.samples.push_back(s);
+            for (int32_t i = 0; i < c.done_count; i++) {
+                const auto idx = static_cast<uint32_t>(c.done_first + i);
+                out.done_order.push_back(idx);
+                Advance a;
+                a.index = idx;
+                a.tick = s.tick;
+                a.t = s.t;
+                if (idx < out.trace.waypoints_in.size()) {
+                    a.waypoint_in = out.trace.waypoints_in[idx];
+                }
+                a.tip_in = s.tip_in;
+                out.trace.advances.push_back(a);
+            }
+            out.final_state = state_name(c.state);
+            next_tick++;
+        }
+        if (ev != nullptr) {
+            lcm_eventlog_free_event(ev);
+        }
+    }
+    lcm_eventlog_destroy(log);
+    if (out.events == 0) {
+        throw LogError(path + ": no events (not an LCM log, or truncated at the start)");
+    }
+    if (!have_info) {
+        throw LogError(path + ": no PFR_RUN_INFO event: not a pfr run log");
+    }
+    out.ticks = static_cast<uint64_t>(next_tick);
+    out.command_hash = hash;
+    return out;
+}
+
+} // namespace pfr::run

@@ -1,0 +1,107 @@
+// summary.json and trace.csv.
+// SPDX-License-Identifier: MIT
+#include "pfr/run/outputs.hpp"
+
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <stdexcept>
+
+namespace pfr::run {
+
+std::string hash_hex(uint64_t h) {
+    char b[24];
+    std::snprintf(b, sizeof(b), "0x%016" PRIx64, h);
+    return b;
+}
+
+nlohmann::json make_summary(const LogContents &log, const RunMeta &meta) {
+    const auto &tr = log.trace;
+    std::array<double, 3> peak{0, 0, 0};
+    for (const auto &a : tr.advances) {
+        for (size_t j = 0; j < 3; j++) {
+            peak[j] = std::max(peak[j], std::fabs(a.waypoint_in[j] - a.tip_in[j]));
+        }
+    }
+    bool in_order = log.done_order.size() == tr.waypoints_in.size();
+    for (size_t i = 0; in_order && i < log.done_order.size(); i++) {
+        in_order = log.done_order[i] == i;
+    }
+    double completion = -1.0;
+    if (!tr.advances.empty() && in_order) {
+        completion = tr.advances.back().t;
+    }
+    const double sim_s = static_cast<double>(log.ticks) * tr.tick_s;
+    nlohmann::json j;
+    j["mode"] = meta.mode;
+    j["path"] = log.info.path;
+    j["robot"] = log.info.robot;
+    j["points"] = tr.waypoints_in.size();
+    j["ticks"] = log.ticks;
+    j["outcome"] = meta.outcome;
+    if (!meta.message.empty()) {
+        j["message"] = meta.message;
+    }
+    j["completion_time_s"] = completion;
+    j["simulated_time_s"] = sim_s;
+    j["peak_path_error_in"] = peak;
+    j["every_waypoint_once_in_order"] = in_order;
+    j["waypoints_done"] = log.done_order.size();
+    j["wall_time_s"] = meta.wall_time_s;
+    j["real_time_factor"] = meta.wall_time_s > 0 ? sim_s / meta.wall_time_s : 0.0;
+    j["command_hash"] = hash_hex(log.command_hash);
+    if (meta.plant_hash != 0 && meta.plant_hash != log.command_hash) {
+        j["plant_command_hash"] = hash_hex(meta.plant_hash); // should never differ
+    }
+    j["final_state"] = log.final_state;
+    j["log_events"] = log.events;
+    j["config"] = nlohmann::json::parse(log.info.options_json, nullptr, false);
+    return j;
+}
+
+void write_file_atomic(const std::string &path, const std::string &text) {
+    const std::string part = path + ".part";
+    {
+        std::ofstream f(part, std::ios::binary | std::ios::trunc);
+        f << text;
+        f.flush();
+        if (!f) {
+            std::remove(part.c_str());
+            throw std::runtime_error(path + ": cannot write");
+        }
+    }
+    if (std::rename(part.c_str(), path.c_str()) != 0) {
+        std::remove(part.c_str());
+        throw std::runtime_error(path + ": cannot rename into place");
+    }
+}
+
+void write_trace_csv(const std::string &path, const Trace &trace) {
+    const std::string part = path + ".part";
+    FILE *f = std::fopen(part.c_str(), "wb");
+    if (f == nullptr) {
+        throw std::runtime_error(path + ": cannot write");
+    }
+    std::fprintf(f, "tick,t_s,ref_x_in,ref_y_in,ref_z_in,model_x_in,model_y_in,model_z_in,"
+                    "tip_x_in,tip_y_in,tip_z_in,vel_x_in_s,vel_y_in_s,vel_z_in_s,"
+                    "volt_x,volt_y,volt_z,current_x_a,current_y_a,current_z_a,waypoint\n");
+    for (const auto &s : trace.samples) {
+        std::fprintf(f,
+                     "%" PRIu64 ",%.6f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.5f,%.5f,"
+                     "%.5f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%ld\n",
+                     s.tick, s.t, s.ref_in[0], s.ref_in[1], s.ref_in[2], s.model_in[0],
+                     s.model_in[1], s.model_in[2], s.tip_in[0], s.tip_in[1], s.tip_in[2],
+                     s.tip_vel_in_s[0], s.tip_vel_in_s[1], s.tip_vel_in_s[2], s.volt[0], s.volt[1],
+                     s.volt[2], s.current_a[0], s.current_a[1], s.current_a[2],
+                     s.wp_index == UINT32_MAX ? -1L : static_cast<long>(s.wp_index));
+    }
+    const bool ok = std::fflush(f) == 0 && !std::ferror(f);
+    std::fclose(f);
+    if (!ok || std::rename(part.c_str(), path.c_str()) != 0) {
+        std::remove(part.c_str());
+        throw std::runtime_error(path + ": write failed");
+    }
+}
+
+} // namespace pfr::run

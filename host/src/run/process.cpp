@@ -1,0 +1,154 @@
+// Private network namespaces and child processes for HIL runs.
+// SPDX-License-Identifier: MIT
+#include "pfr/run/process.hpp"
+
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
+#include <fstream>
+#include <sched.h>
+#include <spawn.h>
+#include <stdexcept>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+extern char **environ;
+
+namespace pfr::run {
+
+namespace {
+int run_quiet(const std::vector<std::string> &argv) {
+    std::vector<char *> av;
+    for (const auto &s : argv) {
+        av.push_back(const_cast<char *>(s.c_str()));
+    }
+    av.push_back(nullptr);
+    pid_t pid;
+    if (posix_spawnp(&pid, av[0], nullptr, nullptr, av.data(), environ) != 0) {
+        return -1;
+    }
+    int st = 0;
+    waitpid(pid, &st, 0);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+void write_file(const std::string &path, const std::string &text) {
+    std::ofstream f(path);
+    f << text;
+    if (!f) {
+        throw std::runtime_error("cannot write " + path);
+    }
+}
+} // namespace
+
+void enter_private_netns() {
+    const char *inside = std::getenv("PFR_NETNS_INSIDE");
+    if (inside != nullptr && std::string(inside) == "1") {
+        return;
+    }
+    if (unshare(CLONE_NEWNET) != 0) {
+        const int e1 = errno;
+        const uid_t uid = getuid();
+        const gid_t gid = getgid();
+        if (unshare(CLONE_NEWUSER | CLONE_NEWNET) != 0) {
+            throw std::runtime_error(std::string("cannot create a private network namespace: ") +
+                                     std::strerror(e1) + " (as root: unshare(CLONE_NEWNET))");
+        }
+        write_file("/proc/self/setgroups", "deny");
+        write_file("/proc/self/uid_map", "0 " + std::to_string(uid) + " 1");
+        write_file("/proc/self/gid_map", "0 " + std::to_string(gid) + " 1");
+    }
+    const std::vector<std::vector<std::string>> steps = {
+        {"ip", "link", "set", "lo", "up"},
+        {"ip", "link", "set", "lo", "multicast", "on"},
+        {"ip", "route", "add", "224.0.0.0/4", "dev", "lo"}};
+    for (const auto &s : steps) {
+        if (run_quiet(s) != 0) {
+            std::string cmd;
+            for (const auto &w : s) {
+                cmd += (cmd.empty() ? "" : " ") + w;
+            }
+            throw std::runtime_error("network namespace set-up failed: `" + cmd + "`");
+        }
+    }
+    setenv("PFR_NETNS_INSIDE", "1", 1);
+}
+
+std::string self_dir() {
+    char buf[4096];
+    const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
+    if (n <= 0) {
+        return ".";
+    }
+    std::string p(buf, static_cast<size_t>(n));
+    const auto slash = p.rfind('/');
+    return slash == std::string::npos ? "." : p.substr(0, slash);
+}
+
+Child::Child(const std::string &exe, const std::vector<std::string> &args) {
+    std::vector<std::string> all{exe};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char *> av;
+    for (auto &s : all) {
+        av.push_back(const_cast<char *>(s.c_str()));
+    }
+    av.push_back(nullptr);
+    const int rc = posix_spawn(&pid_, exe.c_str(), nullptr, nullptr, av.data(), environ);
+    if (rc != 0) {
+        pid_ = -1;
+        throw std::runtime_error("cannot start " + exe + ": " + std::strerror(rc));
+    }
+}
+
+Child::~Child() {
+    terminate();
+}
+
+bool Child::poll(int *status) {
+    if (reaped_) {
+        *status = status_;
+        return true;
+    }
+    int st = 0;
+    const pid_t r = waitpid(pid_, &st, WNOHANG);
+    if (r == pid_) {
+        reaped_ = true;
+        status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        *status = status_;
+        return true;
+    }
+    return false;
+}
+
+int Child::wait() {
+    if (!reaped_ && pid_ > 0) {
+        int st = 0;
+        while (waitpid(pid_, &st, 0) < 0 && errno == EINTR) {
+        }
+        reaped_ = true;
+        status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    }
+    return status_;
+}
+
+void Child::terminate() {
+    if (pid_ <= 0 || reaped_) {
+        return;
+    }
+    kill(pid_, SIGTERM);
+    int st;
+    for (int i = 0; i < 100; i++) { // up to 1 s, then force
+        if (poll(&st)) {
+            return;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    kill(pid_, SIGKILL);
+    wait();
+}
+
+} // namespace pfr::run
