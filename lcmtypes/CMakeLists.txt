@@ -31,3 +31,8 @@ add_library(pfr_lcmtypes_cpp INTERFACE)
 add_dependencies(pfr_lcmtypes_cpp pfr_lcmtypes_cpp_gen)
 target_include_directories(pfr_lcmtypes_cpp SYSTEM INTERFACE ${gen}/cpp ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(pfr_lcmtypes_cpp INTERFACE PkgConfig::LCM)
+# LCM 1.3's lcm_coretypes.h decodes doubles through int64_t pointers (type punning): with strict
+# aliasing, GCC -O2 may keep the old field values (seen: decoded doubles read back as 0). Every
+# user of the generated code is compiled without that assumption.
+target_compile_options(pfr_lcmtypes_c PUBLIC -fno-strict-aliasing)
+target_compile_options(pfr_lcmtypes_cpp INTERFACE -fno-strict-aliasing)

@@ -166,7 +166,7 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         if (!a->quiet) {
             const auto &pe = summary["peak_path_error_in"];
             std::printf("%s %s: %s, %zu points, %llu ticks, completion %.4f s, peak path error "
-                        "[%.3f %.3f %.3f] mil, rt x%.0f, hash %s -> %s\n",
+                        "[%.3f %.3f %.3f] mil, rt x%.3g, hash %s -> %s\n",
                         meta.mode.c_str(), a->run.path.c_str(), meta.outcome.c_str(),
                         spec.waypoints_in.size(), static_cast<unsigned long long>(log.ticks),
                         summary["completion_time_s"].get<double>(), pe[0].get<double>() * 1e3,
