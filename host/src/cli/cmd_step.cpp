@@ -28,6 +28,7 @@ struct StepArgs {
     double tick = 50e-6;
     int divider = 5;
     bool json = false;
+    bool adapt = false;
 };
 
 const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
@@ -46,6 +47,7 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
     sub->add_option("--sample-divider", a->divider, "model resync every N ticks")
         ->capture_default_str();
     sub->add_flag("--json", a->json, "print JSON instead of text");
+    sub->add_flag("--adapt-km", a->adapt, "the listing's KM adaptation (off by default)");
     return [a] {
         pfr::run::RunOptions o;
         o.excitation =
@@ -53,6 +55,7 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
         o.tv_s = a->tv;
         o.tick_s = a->tick;
         o.sample_divider = a->divider;
+        o.adapt_km = a->adapt;
         const int axis = a->axis == "x" ? 0 : (a->axis == "y" ? 1 : 2);
         pfr::run::StepResult r;
         try {

@@ -1,0 +1,45 @@
+// Writes a run's report: every figure as PNG (+ CSV of the drawn points) and an index.html.
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include "pfr/report/figures.hpp"
+#include "pfr/run/trace.hpp"
+
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace pfr::report {
+
+// A report file that could not be made; what() names the path and the reason.
+class ReportError : public std::runtime_error {
+  public:
+    ReportError(std::string path, const std::string &reason);
+    const std::string &path() const noexcept { return path_; }
+
+  private:
+    std::string path_;
+};
+
+// Writes data to `path` via `path + ".tmp"` and a rename, so `path` is either the old file or the
+// complete new one, never half-written. Throws ReportError (the temporary is removed).
+void write_file_atomic(const std::string &path, const void *data, size_t size);
+void write_file_atomic(const std::string &path, const std::string &text);
+
+// PNG bytes of a figure image with fixed encoder settings (zlib `level`, default strategy): the
+// same pixels always give the same bytes.
+std::vector<unsigned char> encode_png(const cv::Mat &img, int level);
+
+// The index page: title, the summary table (o.summary, in order, HTML-escaped), and every figure
+// of figure_specs() with its caption and CSV link. No timestamps: same input, same bytes.
+std::string index_html(const run::Trace &t, const Options &o);
+
+// Renders every figure of figure_specs() from `trace` into out_dir (created if missing):
+// <stem>.png, <stem>.csv (if o.write_csv) and index.html. Returns the paths written, in that order
+// (figure by figure, index.html last). Identical input gives byte-identical files. Throws
+// ReportError naming the path when a file or the directory cannot be written.
+std::vector<std::string> render_all(const run::Trace &trace, const std::string &out_dir,
+                                    const Options &o = {});
+
+} // namespace pfr::report

@@ -1,0 +1,683 @@
+// Figure builders: a run trace -> the thesis' figures (Goodway 1987, Figs 4.1, 6.2-6.5).
+// SPDX-License-Identifier: MIT
+#include "pfr/report/figures.hpp"
+
+#include "pfr/report/view3d.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+namespace pfr::report {
+
+namespace {
+
+using run::Trace;
+using run::Vec3;
+
+constexpr const char *kAxisName[3] = {"X", "Y", "Z"};
+constexpr double kMil = 1000.0;     // milli-inches per inch
+constexpr double kMinSpanIn = 0.01; // inches: a still axis is not stretched to full height
+
+std::string run_title(const Trace &t, const Options &o) {
+    if (!o.title.empty()) {
+        return o.title;
+    }
+    return t.name.empty() ? std::string("run") : t.name;
+}
+
+std::vector<double> times(const Trace &t) {
+    std::vector<double> v;
+    v.reserve(t.samples.size());
+    for (const auto &s : t.samples) {
+        v.push_back(s.t);
+    }
+    return v;
+}
+
+// The three components of a Vec3 field of every sample, in one pass over the trace.
+std::array<std::vector<double>, 3> xyz(const Trace &t, Vec3 run::TraceSample::*field) {
+    std::array<std::vector<double>, 3> c;
+    for (auto &v : c) {
+        v.reserve(t.samples.size());
+    }
+    for (const auto &s : t.samples) {
+        const Vec3 &v = s.*field;
+        c[0].push_back(v[0]);
+        c[1].push_back(v[1]);
+        c[2].push_back(v[2]);
+    }
+    return c;
+}
+
+// The time span shown on every time axis: the samples, else the advances.
+bool time_span(const Trace &t, double &lo, double &hi) {
+    lo = INFINITY;
+    hi = -INFINITY;
+    for (const auto &s : t.samples) {
+        if (std::isfinite(s.t)) {
+            lo = std::min(lo, s.t);
+            hi = std::max(hi, s.t);
+        }
+    }
+    if (!(lo <= hi)) {
+        for (const auto &a : t.advances) {
+            if (std::isfinite(a.t)) {
+                lo = std::min(lo, a.t);
+                hi = std::max(hi, a.t);
+            }
+        }
+    }
+    return lo < hi;
+}
+
+void share_time_axis(Axes &ax, const Trace &t) {
+    double lo = 0.0;
+    double hi = 0.0;
+    if (time_span(t, lo, hi)) {
+        ax.set_xlim(lo, hi);
+    }
+    ax.set_xpad(0.0);
+}
+
+Style line(Color c, double width = 3.0, Dash d = Dash::solid) {
+    Style s;
+    s.color = c;
+    s.width = width;
+    s.dash = d;
+    return s;
+}
+
+Style marker(Color c, Marker m, double size = 14.0) {
+    Style s;
+    s.color = c;
+    s.line = false;
+    s.marker = m;
+    s.marker_size = size;
+    return s;
+}
+
+Style desired_style() {
+    return line(okabe_ito::black, 1.5, Dash::dashed);
+}
+
+Style start_style() {
+    Style s = marker(okabe_ito::bluish_green, Marker::circle, 22.0);
+    s.marker_filled = false;
+    return s;
+}
+Style end_style() {
+    return marker(okabe_ito::vermillion, Marker::square, 12.0);
+}
+
+// First and last sample with a finite tip, as start / end markers (in the panel's legend if
+// `legend`).
+void start_end_markers(Axes &ax, const std::vector<double> &x, const std::vector<double> &y,
+                       bool legend = true) {
+    const size_t n = std::min(x.size(), y.size());
+    size_t first = n;
+    size_t last = n;
+    for (size_t i = 0; i < n; ++i) {
+        if (std::isfinite(x[i]) && std::isfinite(y[i])) {
+            first = first == n ? i : first;
+            last = i;
+        }
+    }
+    if (first == n) {
+        return;
+    }
+    ax.plot({x[first]}, {y[first]}, start_style(), "start").in_legend = legend;
+    ax.plot({x[last]}, {y[last]}, end_style(), "end").in_legend = legend;
+}
+
+// Locale-independent number text: `general` significant digits, or `fixed` decimals.
+std::string num(double v, int digits, bool fixed = false) {
+    char buf[64];
+    const auto res =
+        std::to_chars(buf, buf + sizeof buf, v,
+                      fixed ? std::chars_format::fixed : std::chars_format::general, digits);
+    return std::string(buf, res.ptr);
+}
+
+} // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+Figure time_response_figure(const Trace &t, const Options &o) {
+    Figure fig(o.width, o.height);
+    fig.set_title(run_title(t, o) + ": X, Y and Z time response");
+    fig.set_grid(3, 1);
+    const std::vector<double> ts = times(t);
+    for (size_t a = 0; a < 3; ++a) {
+        fig.add_legend_entry(std::string(kAxisName[a]) + " actual (tip)", line(axis_color(a), 4.0));
+    }
+    fig.add_legend_entry("desired (waypoint reference)", desired_style());
+    auto tip = xyz(t, &run::TraceSample::tip_in);
+    auto ref = xyz(t, &run::TraceSample::ref_in);
+    for (size_t a = 0; a < 3; ++a) {
+        Axes &ax = fig.add_axes(static_cast<int>(a), 0);
+        ax.set_name(kAxisName[a]);
+        ax.plot(ts, std::move(tip[a]), line(axis_color(a), 4.0),
+                std::string(kAxisName[a]) + " actual (tip)");
+        ax.plot(ts, std::move(ref[a]), desired_style(),
+                std::string(kAxisName[a]) + " desired (waypoint ref)");
+        ax.set_legend(LegendLoc::none);
+        ax.set_ylabel(std::string(kAxisName[a]) + " (in)");
+        ax.set_y_min_span(kMinSpanIn);
+        share_time_axis(ax, t);
+        ax.set_xlabel("time (s)");
+        ax.set_x_tick_labels(a == 2);
+    }
+    return fig;
+}
+
+Figure phase_plane_figure(const Trace &t, const Options &o) {
+    Figure fig(o.width, o.height);
+    fig.set_title(run_title(t, o) + ": X, Y and Z phase plane (actual tip)");
+    fig.set_grid(1, 3);
+    fig.add_legend_entry("start", start_style());
+    fig.add_legend_entry("end", end_style());
+    auto pos = xyz(t, &run::TraceSample::tip_in);
+    auto vel = xyz(t, &run::TraceSample::tip_vel_in_s);
+    for (size_t a = 0; a < 3; ++a) {
+        Axes &ax = fig.add_axes(0, static_cast<int>(a));
+        start_end_markers(ax, pos[a], vel[a], false);
+        Series &sr = ax.plot(std::move(pos[a]), std::move(vel[a]), line(axis_color(a), 2.5),
+                             std::string(kAxisName[a]) + " tip");
+        sr.z_order = -1; // under the start / end markers
+        ax.set_legend(LegendLoc::none);
+        ax.set_title(std::string(kAxisName[a]) + " axis");
+        ax.set_xlabel(std::string(kAxisName[a]) + " position (in)");
+        if (a == 0) {
+            ax.set_ylabel("velocity (in/s)");
+        }
+        ax.set_x_min_span(kMinSpanIn);
+        ax.set_y_min_span(0.1);
+    }
+    return fig;
+}
+
+Figure plane_figure(const Trace &t, Plane plane, const Options &o) {
+    const size_t i = plane == Plane::yz ? 1 : 0;
+    const size_t j = plane == Plane::xy ? 1 : 2;
+    const std::string name = std::string(kAxisName[i]) + kAxisName[j];
+    Figure fig(o.width, o.height);
+    fig.set_title(run_title(t, o) + ": " + name + " plane projection");
+    Axes &ax = fig.add_axes();
+    ax.set_name(name + " plane");
+    std::vector<double> dx;
+    std::vector<double> dy;
+    for (const Vec3 &w : t.waypoints_in) {
+        dx.push_back(w[i]);
+        dy.push_back(w[j]);
+    }
+    auto tip = xyz(t, &run::TraceSample::tip_in);
+    std::vector<double> x = std::move(tip[i]);
+    std::vector<double> y = std::move(tip[j]);
+    ax.plot(x, y, line(okabe_ito::blue, 4.5), "actual tip");
+    ax.plot(dx, dy, desired_style(), "desired path");
+    start_end_markers(ax, x, y);
+    ax.set_xlabel(std::string(kAxisName[i]) + " (in)");
+    ax.set_ylabel(std::string(kAxisName[j]) + " (in)");
+    ax.set_equal_scale(true);
+    ax.set_x_min_span(kMinSpanIn);
+    ax.set_y_min_span(kMinSpanIn);
+    return fig;
+}
+
+Figure path_error_figure(const Trace &t, const Options &o) {
+    Figure fig(o.width, o.height);
+    fig.set_title(run_title(t, o) + ": X, Y and Z path error");
+    fig.set_grid(2, 1);
+    const bool tol = std::isfinite(o.tolerance_in) && o.tolerance_in > 0.0;
+    const std::string tol_mil = tol ? num(o.tolerance_in * kMil, 3) + " mil" : std::string();
+
+    Axes &top = fig.add_axes(0, 0);
+    top.set_title("at each waypoint advance: waypoint - tip");
+    std::vector<double> ta;
+    for (const auto &a : t.advances) {
+        ta.push_back(a.t);
+    }
+    const bool sparse = t.advances.size() <= 160;
+    for (size_t a = 0; a < 3; ++a) {
+        std::vector<double> e;
+        for (const auto &adv : t.advances) {
+            e.push_back((adv.waypoint_in[a] - adv.tip_in[a]) * kMil);
+        }
+        Style st = line(axis_color(a), 2.5);
+        if (sparse) {
+            st.marker = a == 0 ? Marker::circle : a == 1 ? Marker::square : Marker::triangle;
+            st.marker_size = 10.0;
+        }
+        top.plot(ta, std::move(e), st, std::string(kAxisName[a]));
+    }
+    if (tol) {
+        top.hline(o.tolerance_in * kMil, line(okabe_ito::black, 2.0, Dash::dotted),
+                  "tolerance +/- " + tol_mil);
+        top.hline(-o.tolerance_in * kMil, line(okabe_ito::black, 2.0, Dash::dotted));
+    }
+    top.set_ylabel("error (mil)");
+    top.set_xlabel("time (s)");
+    top.set_x_tick_labels(false);
+    share_time_axis(top, t);
+
+    Axes &bot = fig.add_axes(1, 0);
+    bot.set_title("distance from the tip to the desired path");
+    std::vector<Vec3> tips;
+    tips.reserve(t.samples.size());
+    for (const auto &s : t.samples) {
+        tips.push_back(s.tip_in);
+    }
+    std::vector<double> d = distances_to_polyline(t.waypoints_in, tips);
+    for (double &v : d) {
+        v *= kMil;
+    }
+    bot.plot(times(t), std::move(d), line(okabe_ito::reddish_purple, 2.5), "distance");
+    if (tol) {
+        bot.hline(o.tolerance_in * kMil, line(okabe_ito::black, 2.0, Dash::dotted),
+                  "tolerance " + tol_mil);
+    }
+    bot.set_ylabel("distance (mil)");
+    bot.set_xlabel("time (s)");
+    share_time_axis(bot, t);
+    fig.set_note("1 mil = 0.001 in");
+    return fig;
+}
+
+Figure view3d_figure(const Trace &t, const Options &o) {
+    Figure fig(o.width, o.height);
+    fig.set_title(run_title(t, o) + ": 3-D path trajectory");
+    fig.set_csv_3d_columns("x (in),y (in),z (in)");
+    Axes &ax = fig.add_axes();
+    ax.set_name("3-D view");
+    ax.set_frame(false);
+    ax.set_equal_scale(true);
+
+    // The box: ROBCOMP1's unit cube (GRAF3D 0..1 on each axis), grown to nice bounds only when
+    // the path leaves it by more than 2 % (an overshoot of a few mil does not resize the cube).
+    View3D view;
+    view.azimuth_deg = o.azimuth_deg;
+    view.elevation_deg = o.elevation_deg;
+    double step[3] = {0.2, 0.2, 0.2};
+    for (int k = 0; k < 3; ++k) {
+        double dlo = INFINITY;
+        double dhi = -INFINITY;
+        auto take = [&](const Vec3 &p) {
+            if (std::isfinite(p[k])) {
+                dlo = std::min(dlo, p[k]);
+                dhi = std::max(dhi, p[k]);
+            }
+        };
+        for (const auto &s : t.samples) {
+            take(s.tip_in);
+        }
+        for (const auto &w : t.waypoints_in) {
+            take(w);
+        }
+        const double lo = dlo < -0.02 ? dlo : 0.0;
+        const double hi = dhi > 1.02 ? dhi : 1.0;
+        step[k] = nice_ticks({lo, hi}, 5).step;
+        view.lo[k] = std::floor(lo / step[k] + 1e-9) * step[k];
+        view.hi[k] = std::ceil(hi / step[k] - 1e-9) * step[k];
+    }
+    const Point3 L = view.lo;
+    const Point3 H = view.hi;
+    const Point3 c000{L[0], L[1], L[2]}, c100{H[0], L[1], L[2]}, c010{L[0], H[1], L[2]},
+        c110{H[0], H[1], L[2]}, c001{L[0], L[1], H[2]}, c101{H[0], L[1], H[2]},
+        c011{L[0], H[1], H[2]}, c111{H[0], H[1], H[2]};
+    // The projection is linear in the box coordinates: origin corner plus one screen vector per
+    // box edge (so 10^5 points cost no trigonometry).
+    const auto q0 = view.project(c000);
+    const auto qx = view.project(c100);
+    const auto qy = view.project(c010);
+    const auto qz = view.project(c001);
+    const double ex[2] = {qx[0] - q0[0], qx[1] - q0[1]};
+    const double ey[2] = {qy[0] - q0[0], qy[1] - q0[1]};
+    const double ez[2] = {qz[0] - q0[0], qz[1] - q0[1]};
+    auto project = [&](const Point3 &p) -> std::array<double, 2> {
+        const double n0 = (p[0] - L[0]) / (H[0] - L[0]);
+        const double n1 = (p[1] - L[1]) / (H[1] - L[1]);
+        const double n2 = (p[2] - L[2]) / (H[2] - L[2]);
+        return {q0[0] + n0 * ex[0] + n1 * ey[0] + n2 * ez[0],
+                q0[1] + n0 * ex[1] + n1 * ey[1] + n2 * ez[1]};
+    };
+
+    auto proj_series = [&](std::vector<Point3> pts, const Style &st, std::string label,
+                           bool csv) -> Series & {
+        std::vector<double> u;
+        std::vector<double> v;
+        u.reserve(pts.size());
+        v.reserve(pts.size());
+        for (const Point3 &p : pts) {
+            const bool ok = std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+            const auto q = project(p);
+            u.push_back(ok ? q[0] : NAN);
+            v.push_back(ok ? q[1] : NAN);
+        }
+        Series &s = ax.plot(std::move(u), std::move(v), st, std::move(label));
+        s.in_csv = csv;
+        if (csv) {
+            s.source = std::move(pts);
+        }
+        return s;
+    };
+    auto seg = [&](Point3 a, Point3 b, const Style &st) { proj_series({a, b}, st, {}, false); };
+
+    // Walls: floor z = lo, back wall y = hi, side wall x = hi; grid at the ticks (like GRAF).
+    const Style grid = line(kGrid, 1.5);
+    const Ticks tx = ticks_with_step({L[0], H[0]}, step[0]);
+    const Ticks ty = ticks_with_step({L[1], H[1]}, step[1]);
+    const Ticks tz = ticks_with_step({L[2], H[2]}, step[2]);
+    for (double x : tx.values) {
+        seg({x, L[1], L[2]}, {x, H[1], L[2]}, grid);
+        seg({x, H[1], L[2]}, {x, H[1], H[2]}, grid);
+    }
+    for (double y : ty.values) {
+        seg({L[0], y, L[2]}, {H[0], y, L[2]}, grid);
+        seg({H[0], y, L[2]}, {H[0], y, H[2]}, grid);
+    }
+    for (double z : tz.values) {
+        seg({L[0], H[1], z}, {H[0], H[1], z}, grid);
+        seg({H[0], L[1], z}, {H[0], H[1], z}, grid);
+    }
+    const Style edge = line(kFrame, 2.0);
+    for (auto [a, b] : {std::pair{c000, c100},
+                        {c100, c110},
+                        {c110, c010},
+                        {c010, c000},
+                        {c010, c011},
+                        {c011, c111},
+                        {c111, c110},
+                        {c100, c101},
+                        {c101, c111}}) {
+        seg(a, b, edge);
+    }
+    // The three edges nearest the viewer, dashed: they are in front of the data.
+    const Style front = line(kMuted, 1.5, Dash::dashed);
+    for (auto [a, b] : {std::pair{c000, c001}, {c001, c101}, {c001, c011}}) {
+        seg(a, b, front);
+    }
+
+    // Data: the tip over the desired path over the projections.
+    std::vector<Point3> tip;
+    tip.reserve(t.samples.size());
+    for (const auto &s : t.samples) {
+        tip.push_back(s.tip_in);
+    }
+    std::vector<Point3> floor_p = tip;
+    std::vector<Point3> back_p = tip;
+    std::vector<Point3> side_p = tip;
+    for (size_t k = 0; k < tip.size(); ++k) {
+        floor_p[k][2] = L[2];
+        back_p[k][1] = H[1];
+        side_p[k][0] = H[0];
+    }
+    std::vector<Point3> ends; // first and last finite tip position
+    for (const Point3 &p : tip) {
+        if (std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2])) {
+            if (ends.empty()) {
+                ends = {p, p};
+            }
+            ends[1] = p;
+        }
+    }
+    const Style proj = line(okabe_ito::sky_blue, 2.5);
+    proj_series(std::move(tip), line(okabe_ito::blue, 4.0), "actual tip", true);
+    // Under the tip here (an overview: the tip is what matters; the plane projections put the
+    // desired path on top for detail).
+    proj_series(t.waypoints_in, desired_style(), "desired path", true).z_order = -1;
+    for (auto [pts, name] : {std::pair{&floor_p, "tip on the floor (XY)"},
+                             {&back_p, "tip on the back wall (XZ)"},
+                             {&side_p, "tip on the side wall (YZ)"}}) {
+        Series &sp = proj_series(std::move(*pts), proj, name, true);
+        sp.in_legend = false;
+        sp.z_order = -2; // under the paths
+    }
+    ax.plot({}, {}, proj, "tip projected on floor and walls").in_csv = false;
+    if (!ends.empty()) {
+        proj_series({ends[0]}, start_style(), "start", true);
+        proj_series({ends[1]}, end_style(), "end", true);
+    }
+    // Tick labels along three outer edges, pushed away from the cube's middle on screen.
+    const auto centre = project({(L[0] + H[0]) / 2, (L[1] + H[1]) / 2, (L[2] + H[2]) / 2});
+    auto edge_labels = [&](Point3 a, Point3 b, int axis, const Ticks &tk, bool skip_lo,
+                           const char *name) {
+        const auto pa = project(a);
+        const auto pb = project(b);
+        double nu = -(pb[1] - pa[1]);
+        double nv = pb[0] - pa[0];
+        const double mu = (pa[0] + pb[0]) / 2 - centre[0];
+        const double mv = (pa[1] + pb[1]) / 2 - centre[1];
+        if (nu * mu + nv * mv < 0) {
+            nu = -nu;
+            nv = -nv;
+        }
+        const double len = std::hypot(nu, nv);
+        if (len == 0.0) {
+            return;
+        }
+        nu /= len;
+        nv /= len;
+        const HAlign h = nu < -0.35 ? HAlign::right : nu > 0.35 ? HAlign::left : HAlign::center;
+        const VAlign v = nv > 0.35 ? VAlign::bottom : nv < -0.35 ? VAlign::top : VAlign::middle;
+        for (double val : tk.values) {
+            if (skip_lo && val == tk.values.front()) {
+                continue;
+            }
+            Point3 p = a;
+            p[axis] = val;
+            const auto q = project(p);
+            ax.text({q[0] + 0.045 * nu, q[1] + 0.045 * nv, format_tick(val, tk), kText, h, v, 1.0});
+        }
+        if (axis == 2) { // the vertical edge: its name on top
+            const auto q = project(b);
+            ax.text({q[0], q[1] + 0.06, std::string(name) + " (in)", kText, HAlign::center,
+                     VAlign::bottom, 1.1});
+            return;
+        }
+        Point3 mid = a;
+        mid[axis] = (L[axis] + H[axis]) / 2;
+        const auto q = project(mid);
+        ax.text({q[0] + 0.2 * nu, q[1] + 0.2 * nv, std::string(name) + " (in)", kText, h, v, 1.1});
+    };
+    edge_labels(c000, c100, 0, tx, false, "X");
+    edge_labels(c000, c010, 1, ty, true, "Y"); // the origin is labelled on X
+    edge_labels(c010, c011, 2, tz, false, "Z");
+
+    // Screen limits: the cube's outline plus room for the labels.
+    double u0 = INFINITY, u1 = -INFINITY, v0 = INFINITY, v1 = -INFINITY;
+    for (const Point3 &c : {c000, c100, c010, c110, c001, c101, c011, c111}) {
+        const auto q = project(c);
+        u0 = std::min(u0, q[0]);
+        u1 = std::max(u1, q[0]);
+        v0 = std::min(v0, q[1]);
+        v1 = std::max(v1, q[1]);
+    }
+    ax.set_xlim(u0 - 0.24, u1 + 0.24);
+    ax.set_ylim(v0 - 0.24, v1 + 0.14);
+    fig.set_note("orthographic view from azimuth " + num(view.azimuth_deg, 0, true) +
+                 " deg, elevation " + num(view.elevation_deg, 0, true) + " deg; box " +
+                 num(L[0], 6) + ".." + num(H[0], 6) + " x " + num(L[1], 6) + ".." + num(H[1], 6) +
+                 " x " + num(L[2], 6) + ".." + num(H[2], 6) + " in");
+    return fig;
+}
+
+Figure drive_figure(const Trace &t, const Options &o) {
+    Figure fig(o.width, o.height);
+    fig.set_title(run_title(t, o) + ": drive voltage and armature current");
+    fig.set_grid(2, 3);
+    const std::vector<double> ts = times(t);
+    for (int row = 0; row < 2; ++row) {
+        double lo = INFINITY;
+        double hi = -INFINITY;
+        auto cols = xyz(t, row == 0 ? &run::TraceSample::volt : &run::TraceSample::current_a);
+        for (const auto &c : cols) {
+            for (double v : c) {
+                if (std::isfinite(v)) {
+                    lo = std::min(lo, v);
+                    hi = std::max(hi, v);
+                }
+            }
+        }
+        const Range r = lo <= hi ? padded_range(lo, hi, 0.05, row == 0 ? 0.1 : 0.01) : Range{};
+        for (size_t a = 0; a < 3; ++a) {
+            Axes &ax = fig.add_axes(row, static_cast<int>(a));
+            ax.set_name(std::string(kAxisName[a]) +
+                        (row == 0 ? " joint voltage" : " joint current"));
+            ax.plot(ts, std::move(cols[a]), line(axis_color(a), 2.0),
+                    std::string(kAxisName[a]) + (row == 0 ? " voltage" : " current"));
+            ax.set_legend(LegendLoc::none);
+            if (lo <= hi) {
+                ax.set_ylim(r.lo, r.hi);
+            }
+            share_time_axis(ax, t);
+            ax.set_xlabel("time (s)");
+            if (row == 0) {
+                ax.set_title(std::string(kAxisName[a]) + " joint");
+                ax.set_x_tick_labels(false);
+            }
+            if (a == 0) {
+                ax.set_ylabel(row == 0 ? "voltage (V)" : "current (A)");
+            }
+        }
+    }
+    return fig;
+}
+
+const std::vector<FigureSpec> &figure_specs() {
+    static const std::vector<FigureSpec> specs{
+        {"time_response", "X, Y and Z time response: desired (waypoint reference) and actual tip",
+         time_response_figure},
+        {"phase_plane", "Phase plane: tip velocity against position, per axis", phase_plane_figure},
+        {"plane_xy", "XY plane projection: desired path and actual tip",
+         [](const Trace &t, const Options &o) { return plane_figure(t, Plane::xy, o); }},
+        {"plane_xz", "XZ plane projection: desired path and actual tip",
+         [](const Trace &t, const Options &o) { return plane_figure(t, Plane::xz, o); }},
+        {"plane_yz", "YZ plane projection: desired path and actual tip",
+         [](const Trace &t, const Options &o) { return plane_figure(t, Plane::yz, o); }},
+        {"path_error",
+         "Path error: waypoint minus tip at each advance, and distance from tip to desired path",
+         path_error_figure},
+        {"view3d", "3-D view of the trajectory with its projections (after ROBCOMP1)",
+         view3d_figure},
+        {"drive", "Drive voltage and armature current per joint", drive_figure},
+    };
+    return specs;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Distance to the desired polyline
+
+namespace {
+
+double seg_dist2(const Vec3 &p, const Vec3 &a, const Vec3 &b) {
+    const double d0 = b[0] - a[0], d1 = b[1] - a[1], d2 = b[2] - a[2];
+    const double w0 = p[0] - a[0], w1 = p[1] - a[1], w2 = p[2] - a[2];
+    const double dd = d0 * d0 + d1 * d1 + d2 * d2;
+    double u = dd > 0.0 ? (w0 * d0 + w1 * d1 + w2 * d2) / dd : 0.0;
+    u = std::clamp(u, 0.0, 1.0);
+    const double e0 = w0 - u * d0, e1 = w1 - u * d1, e2 = w2 - u * d2;
+    return e0 * e0 + e1 * e1 + e2 * e2;
+}
+
+bool finite3(const Vec3 &p) {
+    return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
+
+// The path's segments (a lone point counts as a zero-length segment), non-finite vertices dropped.
+std::vector<Vec3> clean_path(const std::vector<Vec3> &path) {
+    std::vector<Vec3> v;
+    for (const Vec3 &p : path) {
+        if (finite3(p)) {
+            v.push_back(p);
+        }
+    }
+    if (v.size() == 1) {
+        v.push_back(v[0]);
+    }
+    return v;
+}
+
+} // namespace
+
+double distance_to_polyline(const std::vector<Vec3> &path, const Vec3 &p) {
+    const std::vector<Vec3> v = clean_path(path);
+    if (v.empty() || !finite3(p)) {
+        return NAN;
+    }
+    double best = INFINITY;
+    for (size_t i = 0; i + 1 < v.size(); ++i) {
+        best = std::min(best, seg_dist2(p, v[i], v[i + 1]));
+    }
+    return std::sqrt(best);
+}
+
+std::vector<double> distances_to_polyline(const std::vector<Vec3> &path,
+                                          const std::vector<Vec3> &pts) {
+    std::vector<double> out(pts.size(), NAN);
+    const std::vector<Vec3> v = clean_path(path);
+    if (v.empty()) {
+        return out;
+    }
+    const size_t nseg = v.size() - 1;
+    constexpr size_t kBlock = 16;
+    struct Block {
+        size_t b, e;
+        Vec3 lo, hi;
+    };
+    std::vector<Block> blocks;
+    for (size_t b = 0; b < nseg; b += kBlock) {
+        Block bl{b, std::min(nseg, b + kBlock), v[b], v[b]};
+        for (size_t i = b; i <= bl.e; ++i) {
+            for (int k = 0; k < 3; ++k) {
+                bl.lo[k] = std::min(bl.lo[k], v[i][k]);
+                bl.hi[k] = std::max(bl.hi[k], v[i][k]);
+            }
+        }
+        blocks.push_back(bl);
+    }
+    size_t hint = 0;
+    for (size_t n = 0; n < pts.size(); ++n) {
+        const Vec3 &p = pts[n];
+        if (!finite3(p)) {
+            continue;
+        }
+        double best = INFINITY;
+        size_t arg = hint;
+        const size_t h0 = hint >= 4 ? hint - 4 : 0;
+        const size_t h1 = std::min(nseg, hint + 5);
+        for (size_t i = h0; i < h1; ++i) {
+            const double d = seg_dist2(p, v[i], v[i + 1]);
+            if (d < best) {
+                best = d;
+                arg = i;
+            }
+        }
+        for (const Block &bl : blocks) {
+            double bd = 0.0;
+            for (int k = 0; k < 3; ++k) {
+                const double e = std::max({bl.lo[k] - p[k], 0.0, p[k] - bl.hi[k]});
+                bd += e * e;
+            }
+            // Skip only blocks clearly farther away: a segment on the box face can compute a hair
+            // below the box distance, and the result must equal the brute-force minimum exactly.
+            if (bd > best * (1.0 + 1e-9)) {
+                continue;
+            }
+            for (size_t i = bl.b; i < bl.e; ++i) {
+                const double d = seg_dist2(p, v[i], v[i + 1]);
+                if (d < best) {
+                    best = d;
+                    arg = i;
+                }
+            }
+        }
+        hint = arg;
+        out[n] = std::sqrt(best);
+    }
+    return out;
+}
+
+} // namespace pfr::report

@@ -1,0 +1,191 @@
+// render_all: figures -> PNG/CSV files and index.html, written atomically and reproducibly.
+// SPDX-License-Identifier: MIT
+#include "pfr/report/render.hpp"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <thread>
+
+namespace pfr::report {
+
+ReportError::ReportError(std::string path, const std::string &reason)
+    : std::runtime_error(path + ": " + reason), path_(std::move(path)) {}
+
+void write_file_atomic(const std::string &path, const void *data, size_t size) {
+    const std::string tmp = path + ".tmp";
+    std::FILE *f = std::fopen(tmp.c_str(), "wb");
+    if (f == nullptr) {
+        throw ReportError(path, std::string("cannot write: ") + std::strerror(errno));
+    }
+    const bool wrote = size == 0 || std::fwrite(data, 1, size, f) == size;
+    const int err_write = errno;
+    const bool closed = std::fclose(f) == 0;
+    if (!wrote || !closed) {
+        const int e = !wrote ? err_write : errno;
+        std::remove(tmp.c_str());
+        throw ReportError(path, std::string("cannot write: ") + std::strerror(e));
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        const int e = errno;
+        std::remove(tmp.c_str());
+        throw ReportError(path, std::string("cannot rename temporary file: ") + std::strerror(e));
+    }
+}
+
+void write_file_atomic(const std::string &path, const std::string &text) {
+    write_file_atomic(path, text.data(), text.size());
+}
+
+std::vector<unsigned char> encode_png(const cv::Mat &img, int level) {
+    std::vector<unsigned char> buf;
+    const std::vector<int> params{cv::IMWRITE_PNG_COMPRESSION, std::clamp(level, 0, 9),
+                                  cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_DEFAULT};
+    if (!cv::imencode(".png", img, buf, params)) {
+        throw std::runtime_error("PNG encoding failed");
+    }
+    return buf;
+}
+
+namespace {
+
+std::string esc(const std::string &s) {
+    std::string o;
+    for (char c : s) {
+        switch (c) {
+        case '&':
+            o += "&amp;";
+            break;
+        case '<':
+            o += "&lt;";
+            break;
+        case '>':
+            o += "&gt;";
+            break;
+        case '"':
+            o += "&quot;";
+            break;
+        default:
+            o += c;
+        }
+    }
+    return o;
+}
+
+} // namespace
+
+std::string index_html(const run::Trace &t, const Options &o) {
+    const std::string title = o.title.empty() ? (t.name.empty() ? "run" : t.name) : o.title;
+    std::string h;
+    h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
+    h += "<title>pfr report: " + esc(title) + "</title>\n";
+    h += "<style>\n"
+         "body{font-family:sans-serif;margin:1em auto;max-width:1640px;padding:0 1em;color:#222}\n"
+         "table{border-collapse:collapse;margin-bottom:1.5em}\n"
+         "th,td{border:1px solid #ccc;padding:3px 10px;text-align:left;vertical-align:top}\n"
+         "th{background:#f3f3f3}\n"
+         "figure{margin:0 0 2em 0}\n"
+         "img{width:100%;max-width:" +
+         std::to_string(o.width) +
+         "px;height:auto;border:1px solid #ddd}\n"
+         "figcaption{margin-top:.3em}\n"
+         "</style>\n</head>\n<body>\n";
+    h += "<h1>pfr report: " + esc(title) + "</h1>\n";
+    if (!o.summary.empty()) {
+        h += "<h2>Run</h2>\n<table>\n";
+        for (const auto &[k, v] : o.summary) {
+            h += "<tr><th>" + esc(k) + "</th><td>" + esc(v) + "</td></tr>\n";
+        }
+        h += "</table>\n";
+    }
+    h += "<h2>Figures</h2>\n<ul>\n";
+    for (const FigureSpec &f : figure_specs()) {
+        h += "<li><a href=\"#" + f.stem + "\">" + esc(f.caption) + "</a></li>\n";
+    }
+    h += "</ul>\n";
+    for (const FigureSpec &f : figure_specs()) {
+        h += "<figure id=\"" + f.stem + "\">\n<img src=\"" + f.stem + ".png\" width=\"" +
+             std::to_string(o.width) + "\" height=\"" + std::to_string(o.height) + "\" alt=\"" +
+             esc(f.caption) + "\">\n<figcaption>" + esc(f.caption);
+        if (o.write_csv) {
+            h += " (<a href=\"" + f.stem + ".csv\">data as drawn, CSV</a>)";
+        }
+        h += "</figcaption>\n</figure>\n";
+    }
+    h += "</body>\n</html>\n";
+    return h;
+}
+
+std::vector<std::string> render_all(const run::Trace &trace, const std::string &out_dir,
+                                    const Options &o) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::create_directories(out_dir, ec);
+    if (ec || !fs::is_directory(out_dir)) {
+        throw ReportError(out_dir, "cannot create the output directory" +
+                                       (ec ? ": " + ec.message() : std::string()));
+    }
+    const std::vector<FigureSpec> &specs = figure_specs();
+    struct Rendered {
+        std::vector<unsigned char> png;
+        std::string csv;
+        std::string error;
+    };
+    std::vector<Rendered> out(specs.size());
+    std::atomic<size_t> next{0};
+    auto worker = [&]() {
+        cv::Mat img; // one canvas per worker, reused
+        for (size_t i = next++; i < specs.size(); i = next++) {
+            try {
+                Figure fig = specs[i].build(trace, o);
+                fig.render(img);
+                out[i].png = encode_png(img, o.png_compression);
+                if (o.write_csv) {
+                    out[i].csv = fig.csv();
+                }
+            } catch (const std::exception &e) {
+                out[i].error = e.what();
+            }
+        }
+    };
+    // Each figure is independent and written in a fixed order below: the output does not depend
+    // on the number of threads.
+    const size_t n_threads =
+        std::clamp<size_t>(static_cast<size_t>(std::max(o.threads, 1)), 1, specs.size());
+    std::vector<std::thread> pool;
+    for (size_t k = 1; k < n_threads; ++k) {
+        pool.emplace_back(worker);
+    }
+    worker();
+    for (std::thread &th : pool) {
+        th.join();
+    }
+
+    const fs::path dir(out_dir);
+    std::vector<std::string> written;
+    for (size_t i = 0; i < specs.size(); ++i) {
+        const std::string png = (dir / (specs[i].stem + ".png")).string();
+        if (!out[i].error.empty()) {
+            throw ReportError(png, "rendering failed: " + out[i].error);
+        }
+        write_file_atomic(png, out[i].png.data(), out[i].png.size());
+        written.push_back(png);
+        if (o.write_csv) {
+            const std::string csv = (dir / (specs[i].stem + ".csv")).string();
+            write_file_atomic(csv, out[i].csv);
+            written.push_back(csv);
+        }
+    }
+    const std::string index = (dir / "index.html").string();
+    write_file_atomic(index, index_html(trace, o));
+    written.push_back(index);
+    return written;
+}
+
+} // namespace pfr::report
