@@ -13,7 +13,12 @@
 
 namespace {
 
-using pfr::path::format_number;
+// Six significant digits for the human summary (--json and --csv keep every digit).
+std::string format_number(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
 
 struct PathOptions {
     std::string target;

@@ -1,0 +1,190 @@
+// muparser wrapper: compile once, translate muparser's errors into PathError with positions.
+// SPDX-License-Identifier: MIT
+#include "expr.hpp"
+
+#include <cctype>
+#include <algorithm>
+#include <cmath>
+#include <regex>
+
+namespace pfr::path::detail {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kE = 2.71828182845904523536;
+
+bool is_ident_start(char c) {
+    return std::isalpha(static_cast<unsigned char>(c)) || c == '_';
+}
+
+// Index of a lone '=' (muparser's assignment operator), or npos.
+std::size_t find_assignment(const std::string &s) {
+    for (std::size_t i = 0; i < s.size(); ++i) {
+        if (s[i] != '=') {
+            continue;
+        }
+        const char prev = i > 0 ? s[i - 1] : ' ';
+        const char next = i + 1 < s.size() ? s[i + 1] : ' ';
+        if (prev == '=' || prev == '<' || prev == '>' || prev == '!' || next == '=') {
+            continue;
+        }
+        return i;
+    }
+    return std::string::npos;
+}
+
+std::string var_list(const Variables &vars) {
+    if (vars.empty()) {
+        return "none: only constants";
+    }
+    std::string s;
+    for (const auto &v : vars) {
+        s += (s.empty() ? "" : ", ") + v.first;
+    }
+    return s;
+}
+
+void configure(mu::Parser &p, const Variables &vars, const Constants &constants) {
+    p.DefineConst("pi", kPi);
+    p.DefineConst("e", kE);
+    for (const auto &[name, value] : constants) {
+        p.DefineConst(name, value);
+    }
+    for (const auto &[name, addr] : vars) {
+        p.DefineVar(name, addr);
+    }
+}
+
+[[noreturn]] void rethrow(const mu::ParserError &err, const std::string &text,
+                          const Variables &vars, const Origin &o) {
+    const std::string tok = err.GetToken();
+    const int pos0 = err.GetPos();
+    // muparser's position is 0-based and may point just past the end (a missing parenthesis).
+    const int len = static_cast<int>(text.size());
+    const int pos = pos0 < 0 ? 0 : std::min(pos0, len) + 1;
+    std::string what;
+    switch (err.GetCode()) {
+    case mu::ecUNASSIGNABLE_TOKEN: {
+        if (!tok.empty() && is_ident_start(tok[0])) {
+            std::size_t after = static_cast<std::size_t>(pos0 < 0 ? 0 : pos0) + tok.size();
+            while (after < text.size() && text[after] == ' ') {
+                ++after;
+            }
+            if (after < text.size() && text[after] == '(') {
+                what = "unknown function '" + tok + "'";
+            } else {
+                what = "unknown variable '" + tok + "' (variables here: " + var_list(vars) + ")";
+            }
+        } else {
+            what = "unexpected '" + tok + "'";
+        }
+        break;
+    }
+    case mu::ecEMPTY_EXPRESSION:
+        what = "expression is empty";
+        break;
+    case mu::ecMISSING_PARENS:
+        what = "missing parenthesis";
+        break;
+    case mu::ecUNEXPECTED_EOF:
+        what = "unexpected end of expression";
+        break;
+    case mu::ecUNEXPECTED_PARENS:
+        what = "unexpected parenthesis";
+        break;
+    case mu::ecUNEXPECTED_ARG_SEP:
+        what = "unexpected ','";
+        break;
+    case mu::ecTOO_MANY_PARAMS:
+        what = "too many arguments for '" + tok + "'";
+        break;
+    case mu::ecTOO_FEW_PARAMS:
+        what = "too few arguments for '" + tok + "'";
+        break;
+    default: {
+        // muparser's own text, minus its 0-based "at position N" (we give a 1-based character).
+        static const std::regex tail(R"(\s*(found\s+)?at\s+(expression\s+)?position\s+\d+\.?)");
+        what = std::regex_replace(err.GetMsg(), tail, "");
+        while (!what.empty() && (what.back() == '.' || what.back() == ' ')) {
+            what.pop_back();
+        }
+        break;
+    }
+    }
+    std::string msg = what;
+    if (pos > 0) {
+        msg += " at character " + std::to_string(pos);
+    }
+    msg += " of \"" + text + "\"";
+    throw PathError(o.file, o.line, o.key, msg, pos);
+}
+
+} // namespace
+
+std::string nonfinite_name(double v) {
+    if (std::isnan(v)) {
+        return "nan";
+    }
+    return v > 0 ? "inf" : "-inf";
+}
+
+bool is_reserved_name(const std::string &name) {
+    static const char *const reserved[] = {"x", "y", "z", "t", "pi", "e", "_pi", "_e"};
+    for (const char *r : reserved) {
+        if (name == r) {
+            return true;
+        }
+    }
+    mu::Parser p;
+    return p.GetFunDef().count(name) != 0;
+}
+
+Expr::Expr(std::string text, const Variables &vars, const Constants &constants, Origin origin)
+    : text_(std::move(text)), origin_(std::move(origin)) {
+    const std::size_t eq = find_assignment(text_);
+    if (eq != std::string::npos) {
+        throw PathError(origin_.file, origin_.line, origin_.key,
+                        "assignment '=' is not allowed at character " + std::to_string(eq + 1) +
+                            " of \"" + text_ + "\" (use == to compare)",
+                        static_cast<int>(eq + 1));
+    }
+    try {
+        configure(parser_, vars, constants);
+        parser_.SetExpr(text_);
+        (void)parser_.Eval(); // parses and builds the bytecode; the value is irrelevant here
+    } catch (const mu::ParserError &err) {
+        rethrow(err, text_, vars, origin_);
+    }
+    if (parser_.GetNumResults() != 1) {
+        throw PathError(origin_.file, origin_.line, origin_.key,
+                        "expected one value, got " + std::to_string(parser_.GetNumResults()) +
+                            " (comma-separated) in \"" + text_ + "\"");
+    }
+}
+
+double eval_constant(const std::string &text, const Constants &constants, const Origin &origin) {
+    const Expr e(text, {}, constants, origin);
+    const double v = e.eval();
+    if (!std::isfinite(v)) {
+        throw PathError(origin.file, origin.line, origin.key,
+                        "\"" + text + "\" is not finite (" + nonfinite_name(v) + ")");
+    }
+    return v;
+}
+
+std::string unknown_identifier(const std::string &text, const Constants &constants) {
+    try {
+        mu::Parser p;
+        configure(p, {}, constants);
+        p.SetExpr(text);
+        (void)p.Eval();
+    } catch (const mu::ParserError &err) {
+        const std::string tok = err.GetToken();
+        if (err.GetCode() == mu::ecUNASSIGNABLE_TOKEN && !tok.empty() && is_ident_start(tok[0])) {
+            return tok;
+        }
+    }
+    return {};
+}
+
+} // namespace pfr::path::detail
