@@ -14,6 +14,7 @@
 
 #include "pfr/run/args.hpp"
 #include "pfr/run/eventlog.hpp"
+#include "pfr/run/finish.hpp"
 #include "pfr/run/outputs.hpp"
 #include "pfr/run/process.hpp"
 #include "pfr/run/sil.hpp"
@@ -26,6 +27,7 @@ struct Args {
     pfr::run::RunArgs run;
     std::string mode = "sil";
     bool quiet = false;
+    bool no_report = false;
 };
 
 std::vector<std::string> plant_argv(const pfr::run::RunArgs &a) {
@@ -145,6 +147,7 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         ->capture_default_str();
     pfr::run::add_hil_options(sub, a->run);
     sub->add_flag("-q,--quiet", a->quiet, "no summary line on stdout");
+    sub->add_flag("--no-report", a->no_report, "skip the figures (PNG) and index.html");
     return [a] {
         pfr::run::RunSpec spec;
         try {
@@ -163,6 +166,9 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         const auto summary = pfr::run::make_summary(log, meta);
         pfr::run::write_trace_csv(a->run.out + "/trace.csv", log.trace);
         pfr::run::write_file_atomic(a->run.out + "/summary.json", summary.dump(2) + "\n");
+        if (!a->no_report) {
+            pfr::run::render_report(log, summary, a->run.out);
+        }
         if (!a->quiet) {
             const auto &pe = summary["peak_path_error_in"];
             std::printf("%s %s: %s, %zu points, %llu ticks, completion %.4f s, peak path error "

@@ -1,0 +1,18 @@
+// Turning a run log into what a person reads: summary.json, trace.csv and the report (PNG + HTML).
+// SPDX-License-Identifier: MIT
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "pfr/run/outputs.hpp"
+
+namespace pfr::run {
+
+// Renders the figures, CSVs and index.html of a run log into out_dir. Throws LogError for a bad
+// log (missing, empty, truncated, foreign) and std::runtime_error for an unwritable out_dir.
+// Returns the files written.
+std::vector<std::string> render_report(const LogContents &log, const nlohmann::json &summary,
+                                       const std::string &out_dir);
+
+} // namespace pfr::run

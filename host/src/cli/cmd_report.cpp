@@ -1,0 +1,51 @@
+// `pfr report LOG --out DIR`: the figures, CSVs and index.html of a run, from its log alone.
+// SPDX-License-Identifier: MIT
+#include "command.hpp"
+
+#include <iostream>
+#include <memory>
+#include <sys/stat.h>
+
+#include "pfr/run/eventlog.hpp"
+#include "pfr/run/finish.hpp"
+#include "pfr/run/outputs.hpp"
+
+namespace {
+struct Args {
+    std::string log;
+    std::string out;
+};
+
+const bool registered = pfr::cli::add_command("report", [](CLI::App &app) {
+    auto a = std::make_shared<Args>();
+    auto *sub = app.add_subcommand(
+        "report", "Render a run's report (PNG figures, CSV of the plotted series, index.html, "
+                  "summary.json) from its LCM log");
+    sub->add_option("LOG", a->log, "run.lcmlog of a pfr run")->required();
+    sub->add_option("--out", a->out, "output directory (default: the log's directory)");
+    return [a] {
+        pfr::run::LogContents log;
+        try {
+            log = pfr::run::read_log(a->log);
+        } catch (const pfr::run::LogError &e) {
+            throw pfr::cli::BadInput(e.what());
+        }
+        if (log.trace.samples.empty()) {
+            throw pfr::cli::BadInput(a->log + ": no ticks in the log (truncated?)");
+        }
+        std::string out = a->out;
+        if (out.empty()) {
+            const auto slash = a->log.rfind('/');
+            out = slash == std::string::npos ? "." : a->log.substr(0, slash);
+        }
+        mkdir(out.c_str(), 0755);
+        pfr::run::RunMeta meta;
+        meta.mode = log.info.mode;
+        meta.outcome = log.final_state == "done" ? "done" : log.final_state;
+        const auto summary = pfr::run::make_summary(log, meta);
+        const auto files = pfr::run::render_report(log, summary, out);
+        std::cout << "pfr report: " << files.size() << " files in " << out << "\n";
+        return pfr::cli::kOk;
+    };
+});
+} // namespace

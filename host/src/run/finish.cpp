@@ -1,0 +1,57 @@
+// Report rendering from a run log.
+// SPDX-License-Identifier: MIT
+#include "pfr/run/finish.hpp"
+
+#include <cstdio>
+
+#include "pfr/report/render.hpp"
+
+namespace pfr::run {
+
+namespace {
+std::string fmt(const nlohmann::json &v) {
+    if (v.is_string()) {
+        return v.get<std::string>();
+    }
+    if (v.is_number_float()) {
+        char b[40];
+        std::snprintf(b, sizeof(b), "%.6g", v.get<double>());
+        return b;
+    }
+    if (v.is_array()) {
+        std::string s = "[";
+        for (size_t i = 0; i < v.size(); i++) {
+            s += (i ? ", " : "") + fmt(v[i]);
+        }
+        return s + "]";
+    }
+    return v.dump();
+}
+} // namespace
+
+std::vector<std::string> render_report(const LogContents &log, const nlohmann::json &summary,
+                                       const std::string &out_dir) {
+    pfr::report::Options o;
+    o.title = log.info.path + " (" + log.info.mode + ")";
+    const auto &cfg = summary.value("config", nlohmann::json::object());
+    if (cfg.value("method", std::string()) == "position") {
+        o.tolerance_in = cfg.value("valmin_rad", 0.0) * log.info.ro; // VALMIN at the tip
+    }
+    for (const char *k :
+         {"mode", "path", "outcome", "points", "ticks", "completion_time_s", "peak_path_error_in",
+          "every_waypoint_once_in_order", "real_time_factor", "command_hash"}) {
+        if (summary.contains(k)) {
+            o.summary.emplace_back(k, fmt(summary[k]));
+        }
+    }
+    if (cfg.is_object()) {
+        for (auto it = cfg.begin(); it != cfg.end(); ++it) {
+            if (it.key() != "firmware") {
+                o.summary.emplace_back("config." + it.key(), fmt(it.value()));
+            }
+        }
+    }
+    return pfr::report::render_all(log.trace, out_dir, o);
+}
+
+} // namespace pfr::run

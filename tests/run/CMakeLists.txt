@@ -1,0 +1,15 @@
+# Run-level tests: SIL behaviour and golden timings (in-process), and HIL integration tests with
+# real pfr-plant / pfr-mcu processes over LCM, each test in its own private network namespace.
+# SPDX-License-Identifier: MIT
+pfr_gtest(test_run_sil SOURCES test_sil.cpp LIBS pfr_run)
+
+add_executable(pfr-test-inject inject.cpp)
+target_link_libraries(pfr-test-inject PRIVATE pfr_lcmtypes_cpp)
+set_target_properties(pfr-test-inject PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+pfr_cxx_target(pfr-test-inject)
+
+pfr_gtest(test_run_hil SOURCES test_hil.cpp LIBS pfr_run)
+target_compile_definitions(test_run_hil PRIVATE
+  PFR_BIN="$<TARGET_FILE:pfr>" PFR_MCU_BIN="$<TARGET_FILE:pfr-mcu>"
+  PFR_PLANT_BIN="$<TARGET_FILE:pfr-plant>" PFR_INJECT_BIN="$<TARGET_FILE:pfr-test-inject>")
+add_dependencies(test_run_hil pfr pfr-mcu pfr-plant pfr-test-inject)
