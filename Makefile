@@ -29,7 +29,7 @@ bench: build
 	tools/bench.sh $(BUILD)
 
 demo: build
-	tools/netns-run $(BUILD)/bin/pfr run circle --mode hil --out out/demo
+	$(BUILD)/bin/pfr run circle --mode hil --out out/demo
 
 format:
 	git ls-files '*.c' '*.h' '*.cpp' '*.hpp' | xargs clang-format -i

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -34,7 +36,7 @@ double sil_rtf(int reps, uint64_t *ticks) {
 
 // ns per 3-joint ctl_tick: the controller against a trivial integer plant, moving between two
 // waypoints forever (velocity method, so the sequencer keeps advancing).
-double ctl_tick_ns() {
+double ctl_tick_ns(int n) {
     ctl_config_t cfg;
     ctl_config_default(&cfg);
     cfg.method = SEQ_METHOD_VELOCITY;
@@ -44,7 +46,6 @@ double ctl_tick_ns() {
     ctl_start(&c);
     ctl_input_t in{};
     ctl_output_t out{};
-    const int n = 2000000;
     const q16_t a[3] = {Q16_ONE / 10, Q16_ONE / 20, -Q16_ONE / 10};
     const q16_t b[3] = {0, 0, 0};
     const auto t0 = Clock::now();
@@ -63,19 +64,37 @@ double ctl_tick_ns() {
 } // namespace
 
 int main(int argc, char **argv) {
-    (void)argv;
-    if (argc > 1) {
-        std::printf("Usage: pfr-bench-sil\nPrints JSON: sil_real_time_factor (circle, 50 us tick, "
-                    "no log), sil_ns_per_tick, ctl_tick_ns (3 joints).\n");
-        return 0;
+    // Defaults are what `make bench` runs; the options exist for profiling one part alone
+    // (perf record / valgrind --tool=callgrind on SIL only, or on ctl_tick only).
+    int sil_reps = 5;
+    int ctl_ticks = 2000000;
+    for (int i = 1; i < argc; i++) {
+        if (std::strcmp(argv[i], "--sil-reps") == 0 && i + 1 < argc) {
+            sil_reps = std::atoi(argv[++i]);
+        } else if (std::strcmp(argv[i], "--ctl-ticks") == 0 && i + 1 < argc) {
+            ctl_ticks = std::atoi(argv[++i]);
+        } else {
+            std::printf("Usage: pfr-bench-sil [--sil-reps N] [--ctl-ticks N]\n"
+                        "Prints JSON: sil_real_time_factor (circle, 50 us tick, no log; median of N "
+                        "runs, default 5), sil_ns_per_tick, ctl_tick_ns (3 joints; N ticks, default "
+                        "2000000). N = 0 skips that part.\n");
+            return argc == 2 && (std::strcmp(argv[1], "-h") == 0 ||
+                                 std::strcmp(argv[1], "--help") == 0)
+                       ? 0
+                       : 2;
+        }
     }
-    uint64_t ticks = 0;
-    const double rtf = sil_rtf(5, &ticks);
-    const double ns = ctl_tick_ns();
-    nlohmann::json j = {{"sil_real_time_factor", rtf},
-                        {"sil_ns_per_tick", 50e-6 / rtf * 1e9},
-                        {"sil_ticks", ticks},
-                        {"ctl_tick_ns", ns}};
+    nlohmann::json j = nlohmann::json::object();
+    if (sil_reps > 0) {
+        uint64_t ticks = 0;
+        const double rtf = sil_rtf(sil_reps, &ticks);
+        j["sil_real_time_factor"] = rtf;
+        j["sil_ns_per_tick"] = 50e-6 / rtf * 1e9;
+        j["sil_ticks"] = ticks;
+    }
+    if (ctl_ticks > 0) {
+        j["ctl_tick_ns"] = ctl_tick_ns(ctl_ticks);
+    }
     std::printf("%s\n", j.dump().c_str());
     return 0;
 }

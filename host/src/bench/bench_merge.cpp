@@ -1,0 +1,62 @@
+// pfr-bench-merge: merges the benchmarks' JSON objects into one (build/bench.json): the headline
+// figures at the top level, each benchmark's full output under its name; adds the HIL lock-step
+// tick rate from a HIL run's summary.json and its ratio to the raw LCM ping-pong rate.
+// SPDX-License-Identifier: MIT
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+int main(int argc, char **argv) {
+    nlohmann::json out = nlohmann::json::object();
+    for (int i = 1; i < argc; i++) {
+        std::string a = argv[i];
+        if (a == "--help" || a == "-h") {
+            std::printf("Usage: pfr-bench-merge NAME=FILE.json... [--hil-summary SUMMARY.json]\n");
+            return 0;
+        }
+        const bool hil = a == "--hil-summary";
+        if (hil && ++i >= argc) {
+            std::cerr << "pfr-bench-merge: --hil-summary needs a file\n";
+            return 2;
+        }
+        std::string name, file = argv[i];
+        if (!hil) {
+            const auto eq = file.find('=');
+            if (eq == std::string::npos) {
+                std::cerr << "pfr-bench-merge: expected NAME=FILE, got " << file << "\n";
+                return 2;
+            }
+            name = file.substr(0, eq);
+            file = file.substr(eq + 1);
+        }
+        std::ifstream f(file);
+        const auto j = nlohmann::json::parse(f, nullptr, false);
+        if (!j.is_object()) {
+            std::cerr << "pfr-bench-merge: " << file << ": not a JSON object\n";
+            return 2;
+        }
+        if (hil) {
+            const double wall = j.value("wall_time_s", 0.0);
+            const double ticks = j.value("ticks", 0.0);
+            out["hil_ticks_per_s"] = wall > 0 ? ticks / wall : 0.0;
+            out["hil_ticks"] = ticks;
+            out["hil_command_hash"] = j.value("command_hash", std::string());
+        } else {
+            out["details"][name] = j;
+            for (const char *k : {"sil_real_time_factor", "ctl_tick_ns", "plant_steps_per_s",
+                                  "path_points_per_s", "report_s", "lcm_round_trips_per_s"}) {
+                if (j.contains(k)) {
+                    out[k] = j[k];
+                }
+            }
+        }
+    }
+    if (out.contains("hil_ticks_per_s") && out.contains("lcm_round_trips_per_s")) {
+        out["hil_vs_lcm"] = out["hil_ticks_per_s"].get<double>() /
+                            out["lcm_round_trips_per_s"].get<double>();
+    }
+    std::cout << out.dump(2) << "\n";
+    return 0;
+}

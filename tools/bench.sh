@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Runs every benchmark and merges their JSON into BUILD/bench.json (`make bench`).
+# SPDX-License-Identifier: MIT
+# Usage: tools/bench.sh [BUILD_DIR]   (default: build)
+# The LCM benchmarks run inside a private network namespace (tools/netns-run).
+set -euo pipefail
+if [ "${1:-}" = "--help" ] || [ "${1:-}" = "-h" ]; then
+  sed -n '2,5p' "$0" | sed 's/^# \{0,1\}//'
+  exit 0
+fi
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=$(cd "${1:-$root/build}" && pwd)
+bin=$build/bin
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+step() { echo "bench: $*" >&2; }
+
+step "SIL real-time factor and ctl_tick cost"
+"$bin/pfr-bench-sil" >"$tmp/sil.json"
+step "plant step"
+"$bin/pfr-bench-plant" >"$tmp/plant.json"
+step "path generation (parametric helix)"
+"$bin/pfr-bench-path" >"$tmp/path.json"
+step "report rendering (505-point circle run)"
+"$bin/pfr-bench-report" >"$tmp/report.json"
+step "LCM ping-pong and HIL lock-step (circle), in one private network namespace"
+"$root/tools/netns-run" bash -c '
+  set -e
+  "$1/pfr-bench-lcm" >"$2/lcm.json"
+  "$1/pfr" run circle --mode hil --no-report --quiet --out "$2/hil" >&2
+' bench "$bin" "$tmp"
+"$bin/pfr-bench-merge" sil="$tmp/sil.json" plant="$tmp/plant.json" path="$tmp/path.json" \
+  report="$tmp/report.json" lcm="$tmp/lcm.json" --hil-summary "$tmp/hil/summary.json" \
+  >"$build/bench.json"
+cat "$build/bench.json"
