@@ -1,0 +1,7 @@
+# Leaves the report of one short HIL run under build/report-ci/ so every CI run has rendered PNGs
+# to look at; checks the figures, index.html and summary are there and the run completed.
+# SPDX-License-Identifier: MIT
+add_test(NAME report_ci.hil_linear1
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/report_ci.sh $<TARGET_FILE:pfr>
+                 ${CMAKE_BINARY_DIR}/report-ci)
+set_tests_properties(report_ci.hil_linear1 PROPERTIES TIMEOUT 300)
