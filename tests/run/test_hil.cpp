@@ -1,0 +1,648 @@
+// HIL integration tests: real pfr, pfr-plant and pfr-mcu processes over LCM, in private netns.
+// SPDX-License-Identifier: MIT
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <gtest/gtest.h>
+#include <lcm/eventlog.h>
+#include <lcm/lcm-cpp.hpp>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+#include "pfr/drive_command_t.hpp"
+#include "pfr/mcu_status_t.hpp"
+#include "pfr/run/eventlog.hpp"
+#include "pfr/run/outputs.hpp"
+#include "pfr/run/process.hpp"
+#include "pfr_channels.h"
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using pfr::run::Child;
+
+namespace {
+
+const std::string kPfr = PFR_BIN;
+const std::string kMcu = PFR_MCU_BIN;
+const std::string kPlant = PFR_PLANT_BIN;
+const std::string kInject = PFR_INJECT_BIN;
+
+double secs_since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void sleep_ms(int ms) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+}
+
+// A fresh directory under /tmp, removed at the end unless the test failed (kept for a post-mortem).
+class TempDir {
+  public:
+    TempDir() {
+        char tmpl[] = "/tmp/pfr-test-hil.XXXXXX";
+        const char *d = mkdtemp(tmpl);
+        if (d == nullptr) {
+            throw std::runtime_error("mkdtemp failed");
+        }
+        path_ = d;
+    }
+    ~TempDir() {
+        if (::testing::Test::HasFailure()) {
+            std::fprintf(stderr, "kept %s for inspection\n", path_.c_str());
+            return;
+        }
+        std::error_code ec;
+        fs::remove_all(path_, ec);
+    }
+    TempDir(const TempDir &) = delete;
+    TempDir &operator=(const TempDir &) = delete;
+    std::string operator/(const std::string &name) const { return path_ + "/" + name; }
+    const std::string &path() const { return path_; }
+
+  private:
+    std::string path_;
+};
+
+std::string shell_quote(const std::string &s) {
+    std::string q = "'";
+    for (char c : s) {
+        if (c == '\'') {
+            q += "'\\''";
+        } else {
+            q += c;
+        }
+    }
+    return q + "'";
+}
+
+// Starts EXE ARGS; with err_file (and/or out_file) set, through /bin/sh -c 'exec ... 2>FILE' so
+// the child's pid is still the program's own (signals reach it directly).
+std::unique_ptr<Child> spawn(const std::string &exe, const std::vector<std::string> &args,
+                             const std::string &err_file = "", const std::string &out_file = "") {
+    if (err_file.empty() && out_file.empty()) {
+        return std::make_unique<Child>(exe, args);
+    }
+    std::string cmd = "exec " + shell_quote(exe);
+    for (const auto &a : args) {
+        cmd += " " + shell_quote(a);
+    }
+    if (!err_file.empty()) {
+        cmd += " 2>" + shell_quote(err_file);
+    }
+    if (!out_file.empty()) {
+        cmd += " >" + shell_quote(out_file);
+    }
+    return std::make_unique<Child>("/bin/sh", std::vector<std::string>{"-c", cmd});
+}
+
+// Waits up to timeout_s for the child to exit; returns its status, or -1 on timeout (the child
+// is then left to its destructor, which kills it).
+int wait_for(Child &c, double timeout_s) {
+    const auto t0 = Clock::now();
+    int st = 0;
+    while (!c.poll(&st)) {
+        if (secs_since(t0) > timeout_s) {
+            return -1;
+        }
+        sleep_ms(2);
+    }
+    return st;
+}
+
+// Runs a command to its end (bounded); returns its exit status, -1 on timeout.
+int run(const std::string &exe, const std::vector<std::string> &args, double timeout_s,
+        const std::string &err_file = "") {
+    auto c = spawn(exe, args, err_file);
+    return wait_for(*c, timeout_s);
+}
+
+std::string slurp(const std::string &path) {
+    std::ifstream f(path);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+nlohmann::json read_json(const std::string &path) {
+    std::ifstream f(path);
+    if (!f) {
+        ADD_FAILURE() << "missing " << path;
+        return nlohmann::json::object();
+    }
+    auto j = nlohmann::json::parse(f, nullptr, false);
+    if (!j.is_object()) {
+        ADD_FAILURE() << path << " is not a JSON object";
+        return nlohmann::json::object();
+    }
+    return j;
+}
+
+off_t file_size(const std::string &path) {
+    std::error_code ec;
+    const auto n = fs::file_size(path, ec);
+    return ec ? -1 : static_cast<off_t>(n);
+}
+
+// `pfr run PATH --mode MODE --out DIR --no-report -q OPTIONS...`; returns the exit status.
+int pfr_run(const std::string &path, const std::string &mode, const std::string &out,
+            const std::vector<std::string> &opts, double timeout_s = 120.0) {
+    std::vector<std::string> a = {"run", path, "--mode", mode, "--out", out, "--no-report"};
+    a.insert(a.end(), opts.begin(), opts.end());
+    return run(kPfr, a, timeout_s);
+}
+
+std::string joined(const std::vector<std::string> &v) {
+    std::string s;
+    for (const auto &w : v) {
+        s += (s.empty() ? "" : " ") + w;
+    }
+    return s;
+}
+
+// Lines of TEXT that contain WHAT.
+int count_lines(const std::string &text, const std::string &what) {
+    std::istringstream in(text);
+    int n = 0;
+    for (std::string line; std::getline(in, line);) {
+        n += line.find(what) != std::string::npos ? 1 : 0;
+    }
+    return n;
+}
+
+// A two-waypoint path file (a ~0.02 s run) in TMP; returns its file name.
+std::string write_tiny_path(const TempDir &tmp) {
+    const std::string p = tmp / "tiny.toml";
+    std::ofstream f(p);
+    f << "description = \"two steps of 0.05 in on x and y\"\n"
+         "max_step = 0.05\n"
+         "[[segment]]\n"
+         "kind = \"line\"\n"
+         "to = [0.1, 0.1, 0.0]\n";
+    return p;
+}
+
+// The largest rx_rejected the MCU reported in the log's PFR_STATUS events (-1: none decoded).
+int32_t max_rx_rejected(const std::string &log_path, int *statuses) {
+    *statuses = 0;
+    lcm_eventlog_t *log = lcm_eventlog_create(log_path.c_str(), "r");
+    if (log == nullptr) {
+        ADD_FAILURE() << "cannot open " << log_path;
+        return -1;
+    }
+    int32_t best = -1;
+    for (;;) {
+        lcm_eventlog_event_t *ev = lcm_eventlog_read_next_event(log);
+        if (ev == nullptr) {
+            break;
+        }
+        const std::string ch(ev->channel, static_cast<size_t>(ev->channellen));
+        if (ch == PFR_CH_STATUS) {
+            pfr::mcu_status_t st{};
+            if (st.decode(ev->data, 0, ev->datalen) >= 0) {
+                (*statuses)++;
+                best = std::max(best, st.rx_rejected);
+            }
+        }
+        lcm_eventlog_free_event(ev);
+    }
+    lcm_eventlog_destroy(log);
+    return best;
+}
+
+// done_order must be exactly 0, 1, ..., n-1 (n = its own length); returns the first mismatch.
+::testing::AssertionResult in_order_prefix(const std::vector<uint32_t> &order) {
+    for (size_t i = 0; i < order.size(); i++) {
+        if (order[i] != i) {
+            return ::testing::AssertionFailure()
+                   << "done_order[" << i << "] = " << order[i] << ", expected " << i;
+        }
+    }
+    return ::testing::AssertionSuccess();
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. SIL and HIL agree bit for bit on the command stream.
+
+struct Case {
+    std::string name;
+    std::string path;
+    std::vector<std::string> opts;
+};
+
+void PrintTo(const Case &c, std::ostream *os) {
+    *os << c.path << " " << joined(c.opts);
+}
+
+class RunHilAgreement : public ::testing::TestWithParam<Case> {};
+
+// GIVEN a path and servo options, WHEN it runs in SIL (firmware in-process) and in HIL (pfr-mcu
+// and pfr-plant over LCM), THEN both complete, advance every waypoint once in order, and give the
+// same command_hash over every command's voltages.
+TEST_P(RunHilAgreement, SilAndHilGiveSameCommandHash) {
+    pfr::run::enter_private_netns();
+    const Case &c = GetParam();
+    TempDir tmp;
+    const auto t0 = Clock::now();
+    ASSERT_EQ(pfr_run(c.path, "sil", tmp / "sil", c.opts), 0) << c.path << " " << joined(c.opts);
+    const double t_sil = secs_since(t0);
+    ASSERT_EQ(pfr_run(c.path, "hil", tmp / "hil", c.opts), 0) << c.path << " " << joined(c.opts);
+    const double t_hil = secs_since(t0) - t_sil;
+    const auto sil = read_json(tmp / "sil/summary.json");
+    const auto hil = read_json(tmp / "hil/summary.json");
+    for (const auto *s : {&sil, &hil}) {
+        EXPECT_EQ(s->value("outcome", std::string()), "done");
+        EXPECT_TRUE(s->value("every_waypoint_once_in_order", false));
+    }
+    EXPECT_EQ(sil.value("mode", std::string()), "sil");
+    EXPECT_EQ(hil.value("mode", std::string()), "hil");
+    EXPECT_EQ(sil.value("ticks", 0ull), hil.value("ticks", 0ull));
+    EXPECT_EQ(sil.value("points", 0), hil.value("points", 0));
+    const auto hs = sil.value("command_hash", std::string("sil?"));
+    const auto hh = hil.value("command_hash", std::string("hil?"));
+    EXPECT_EQ(hs, hh);
+    std::printf("%s %s: sil %s (%.2f s), hil %s (%.2f s), %llu ticks\n", c.path.c_str(),
+                joined(c.opts).c_str(), hs.c_str(), t_sil, hh.c_str(), t_hil,
+                static_cast<unsigned long long>(hil.value("ticks", 0ull)));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Paths, RunHilAgreement,
+    ::testing::Values(Case{"linear1_position_step", "linear-1", {}},
+                      Case{"linear1_velocity_ramp",
+                           "linear-1",
+                           {"--method", "velocity", "--excitation", "ramp", "--interval", "0.01"}},
+                      Case{"linear2_position_ramp", "linear-2", {"--excitation", "ramp"}}),
+    [](const ::testing::TestParamInfo<Case> &i) { return i.param.name; });
+
+// ---------------------------------------------------------------------------------------------
+// 2. The circle in HIL.
+
+// GIVEN the circle (503 points), position method, STEP, VALMIN 0.001, WHEN it runs in HIL,
+// THEN it completes, the log shows every waypoint advanced exactly once in order, the hash equals
+// SIL's, and the peak path error per axis is bounded (goal 0.6 mil; asserted 1.0 mil).
+TEST(RunHilCircle, PositionStepEveryWaypointOnceInOrderAndPathError) {
+    pfr::run::enter_private_netns();
+    TempDir tmp;
+    const std::vector<std::string> opts = {"--method", "position", "--excitation",
+                                           "step",     "--valmin", "0.001"};
+    const auto t0 = Clock::now();
+    ASSERT_EQ(pfr_run("circle", "hil", tmp / "hil", opts), 0);
+    const double wall = secs_since(t0);
+    const auto log = pfr::run::read_log(tmp / "hil/run.lcmlog");
+    const auto &wps = log.trace.waypoints_in;
+    ASSERT_EQ(wps.size(), 503u);
+    ASSERT_EQ(log.done_order.size(), wps.size());
+    EXPECT_TRUE(in_order_prefix(log.done_order));
+    EXPECT_EQ(log.final_state, "done");
+    // Path error (the thesis' definition): at each advance, waypoint minus tip, per axis.
+    std::array<double, 3> peak{0, 0, 0};
+    for (const auto &a : log.trace.advances) {
+        for (size_t j = 0; j < 3; j++) {
+            peak[j] = std::max(peak[j], std::fabs(a.waypoint_in[j] - a.tip_in[j]));
+        }
+    }
+    const auto summary = read_json(tmp / "hil/summary.json");
+    EXPECT_EQ(summary.value("outcome", std::string()), "done");
+    EXPECT_TRUE(summary.value("every_waypoint_once_in_order", false));
+    EXPECT_EQ(summary.value("points", 0), 503);
+    EXPECT_EQ(summary.value("ticks", 0ull), log.ticks);
+    EXPECT_EQ(summary.value("command_hash", std::string()), pfr::run::hash_hex(log.command_hash));
+    ASSERT_TRUE(summary.contains("peak_path_error_in"));
+    const auto &pe = summary["peak_path_error_in"];
+    ASSERT_EQ(pe.size(), 3u);
+    std::printf("circle HIL: %llu ticks, %.2f s wall, peak path error [%.3f %.3f %.3f] mil "
+                "(summary [%.3f %.3f %.3f]); goal 0.6 mil per axis\n",
+                static_cast<unsigned long long>(log.ticks), wall, peak[0] * 1e3, peak[1] * 1e3,
+                peak[2] * 1e3, pe[0].get<double>() * 1e3, pe[1].get<double>() * 1e3,
+                pe[2].get<double>() * 1e3);
+    for (size_t j = 0; j < 3; j++) {
+        EXPECT_NEAR(pe[j].get<double>(), peak[j], 1e-12) << "axis " << j;
+        EXPECT_LE(peak[j], 1.0e-3) << "axis "
+                                   << "xyz"[j];
+        EXPECT_GT(peak[j], 0.0) << "axis "
+                                << "xyz"[j];
+    }
+    // SIL gives the same command stream.
+    ASSERT_EQ(pfr_run("circle", "sil", tmp / "sil", opts), 0);
+    const auto sil = read_json(tmp / "sil/summary.json");
+    EXPECT_EQ(sil.value("command_hash", std::string("sil?")),
+              summary.value("command_hash", std::string("hil?")));
+    std::printf("circle hash: sil %s hil %s\n", sil.value("command_hash", std::string()).c_str(),
+                summary.value("command_hash", std::string()).c_str());
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3-6. Faults.
+
+// Waits until the plant's log under construction exists and grows, then ~0.5 s more of running.
+// Returns false (with a failure) if the run never got going.
+bool wait_running(const std::string &part, Child &plant, double timeout_s = 10.0) {
+    const auto t0 = Clock::now();
+    int st = 0;
+    while (file_size(part) <= 0) {
+        if (plant.poll(&st)) {
+            ADD_FAILURE() << "pfr-plant exited (" << st << ") before its log appeared";
+            return false;
+        }
+        if (secs_since(t0) > timeout_s) {
+            ADD_FAILURE() << part << " did not appear within " << timeout_s << " s";
+            return false;
+        }
+        sleep_ms(5);
+    }
+    const off_t first = file_size(part);
+    sleep_ms(500);
+    if (plant.poll(&st)) {
+        ADD_FAILURE() << "pfr-plant exited (" << st << ") after 0.5 s: the run is too short";
+        return false;
+    }
+    const off_t later = file_size(part);
+    if (later <= first) {
+        ADD_FAILURE() << part << " did not grow in 0.5 s (" << first << " -> " << later << ")";
+        return false;
+    }
+    std::printf("log grew %lld -> %lld bytes in 0.5 s\n", static_cast<long long>(first),
+                static_cast<long long>(later));
+    return true;
+}
+
+// GIVEN pfr-mcu and pfr-plant running the circle in lock-step, WHEN pfr-mcu is SIGKILLed
+// mid-run, THEN pfr-plant stops within 1 s (asserted 1.5 s on a loaded machine) with exit status
+// 1 and an error saying pfr-mcu stopped answering, and its log up to that point is intact:
+// renamed from .part, readable, ticks > 0, every completed waypoint in order.
+TEST(RunHilFaults, KillMcuPlantStopsWithinOneSecondLogIntact) {
+    pfr::run::enter_private_netns();
+    TempDir tmp;
+    const std::string out = tmp / "out";
+    auto mcu = spawn(kMcu, {});
+    auto plant = spawn(kPlant, {"circle", "--out", out}, tmp / "plant.err");
+    ASSERT_TRUE(wait_running(out + "/run.lcmlog.part", *plant));
+    ASSERT_EQ(kill(mcu->pid(), SIGKILL), 0);
+    const auto t_kill = Clock::now();
+    const int rc = wait_for(*plant, 5.0);
+    const double stop_s = secs_since(t_kill);
+    EXPECT_EQ(mcu->wait(), 128 + SIGKILL);
+    std::printf("pfr-plant stopped %.3f s after pfr-mcu was killed (goal < 1 s)\n", stop_s);
+    ASSERT_NE(rc, -1) << "pfr-plant still running 5 s after pfr-mcu was killed";
+    EXPECT_LT(stop_s, 1.5);
+    EXPECT_EQ(rc, 1);
+    const std::string err = slurp(tmp / "plant.err");
+    std::printf("pfr-plant stderr: %s", err.c_str());
+    EXPECT_NE(err.find("stopped answering"), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(out + "/run.lcmlog.part"));
+    ASSERT_TRUE(fs::exists(out + "/run.lcmlog"));
+    pfr::run::LogContents log;
+    ASSERT_NO_THROW(log = pfr::run::read_log(out + "/run.lcmlog"));
+    EXPECT_GT(log.ticks, 0u);
+    EXPECT_GT(log.done_order.size(), 0u);
+    EXPECT_LT(log.done_order.size(), log.trace.waypoints_in.size());
+    EXPECT_TRUE(in_order_prefix(log.done_order));
+    EXPECT_EQ(log.trace.samples.size(), log.ticks);
+    const auto pj = read_json(out + "/plant.json");
+    EXPECT_EQ(pj.value("outcome", std::string()), "mcu-lost");
+    EXPECT_EQ(pj.value("ticks", 0ull), log.ticks);
+    EXPECT_EQ(pj.value("command_hash", std::string("plant?")),
+              pfr::run::hash_hex(log.command_hash));
+    std::printf("log: %llu ticks, %zu waypoints done, final state %s\n",
+                static_cast<unsigned long long>(log.ticks), log.done_order.size(),
+                log.final_state.c_str());
+}
+
+// GIVEN pfr-mcu (--watchdog-ms 200) and pfr-plant running the circle, WHEN pfr-plant is
+// SIGKILLed mid-run, THEN within the watchdog time (asserted 1 s) pfr-mcu says "watchdog" on
+// stderr and publishes a command with 0 V on every joint, state fault (3), fault EXTERNAL (5);
+// and it keeps running, reporting the trip in its status heartbeat.
+TEST(RunHilFaults, KillPlantMcuWatchdogDrivesZeroVolts) {
+    pfr::run::enter_private_netns();
+    TempDir tmp;
+    const std::string out = tmp / "out";
+    auto mcu = spawn(kMcu, {"--watchdog-ms", "200"}, tmp / "mcu.err");
+    auto plant = spawn(kPlant, {"circle", "--out", out}, tmp / "plant.err");
+    ASSERT_TRUE(wait_running(out + "/run.lcmlog.part", *plant));
+
+    struct Seen {
+        double fault_cmd_s = -1, fault_status_s = -1;
+        pfr::drive_command_t cmd{};
+        pfr::mcu_status_t status{};
+        Clock::time_point t_kill;
+        bool killed = false;
+        void on_cmd(const lcm::ReceiveBuffer *, const std::string &,
+                    const pfr::drive_command_t *c) {
+            if (killed && fault_cmd_s < 0 && c->state == 3) {
+                fault_cmd_s = secs_since(t_kill);
+                cmd = *c;
+            }
+        }
+        void on_status(const lcm::ReceiveBuffer *, const std::string &,
+                       const pfr::mcu_status_t *s) {
+            if (killed && fault_status_s < 0 && s->watchdog_trips > 0) {
+                fault_status_s = secs_since(t_kill);
+                status = *s;
+            }
+        }
+    } seen;
+    lcm::LCM lc;
+    ASSERT_TRUE(lc.good());
+    lc.subscribe(PFR_CH_COMMAND, &Seen::on_cmd, &seen);
+    lc.subscribe(PFR_CH_STATUS, &Seen::on_status, &seen);
+    // Drain what is queued so far (commands of the running loop).
+    for (const auto t = Clock::now(); secs_since(t) < 0.2 && lc.handleTimeout(0) > 0;) {
+    }
+
+    ASSERT_EQ(kill(plant->pid(), SIGKILL), 0);
+    seen.t_kill = Clock::now();
+    seen.killed = true;
+    EXPECT_EQ(plant->wait(), 128 + SIGKILL);
+    double msg_s = -1;
+    while (secs_since(seen.t_kill) < 1.5) {
+        lc.handleTimeout(5);
+        if (msg_s < 0 && slurp(tmp / "mcu.err").find("watchdog") != std::string::npos) {
+            msg_s = secs_since(seen.t_kill);
+        }
+        if (msg_s >= 0 && seen.fault_cmd_s >= 0 && seen.fault_status_s >= 0) {
+            break;
+        }
+    }
+    std::printf("after killing pfr-plant: watchdog message at %.3f s, 0 V fault command at "
+                "%.3f s, status with the trip at %.3f s (watchdog 200 ms)\n",
+                msg_s, seen.fault_cmd_s, seen.fault_status_s);
+    const std::string err = slurp(tmp / "mcu.err");
+    std::printf("pfr-mcu stderr: %s", err.c_str());
+    ASSERT_GE(msg_s, 0.0) << "no watchdog message from pfr-mcu: " << err;
+    EXPECT_LT(msg_s, 1.0);
+    EXPECT_GE(msg_s, 0.15) << "the watchdog fired before its time";
+    ASSERT_GE(seen.fault_cmd_s, 0.0) << "no fault command on " << PFR_CH_COMMAND;
+    EXPECT_LT(seen.fault_cmd_s, 1.0);
+    for (int j = 0; j < 3; j++) {
+        EXPECT_EQ(seen.cmd.volt[j], 0) << "joint " << j;
+    }
+    EXPECT_EQ(seen.cmd.state, 3);
+    EXPECT_EQ(seen.cmd.fault, 5);
+    ASSERT_GE(seen.fault_status_s, 0.0) << "no status reporting the watchdog trip";
+    EXPECT_EQ(seen.status.watchdog_trips, 1);
+    EXPECT_EQ(seen.status.state, 3);
+    EXPECT_EQ(seen.status.fault, 5);
+    // It keeps running: one trip only, however long the plant stays away ...
+    sleep_ms(300);
+    int st = 0;
+    ASSERT_FALSE(mcu->poll(&st)) << "pfr-mcu exited with status " << st;
+    EXPECT_EQ(count_lines(slurp(tmp / "mcu.err"), "pfr-mcu: watchdog"), 1)
+        << slurp(tmp / "mcu.err");
+    // ... and ready for the host's next run (a new run id), which completes.
+    const std::string path = write_tiny_path(tmp);
+    EXPECT_EQ(run(kPlant, {path, "--out", tmp / "again", "--run-id", "2"}, 30.0), 0);
+    const auto pj = read_json(tmp / "again/plant.json");
+    EXPECT_EQ(pj.value("outcome", std::string()), "done") << pj.dump();
+    EXPECT_FALSE(mcu->poll(&st)) << "pfr-mcu exited with status " << st;
+}
+
+// GIVEN linear-1 in HIL with 5 % of the messages dropped and 5 % duplicated in both nodes,
+// WHEN it runs, THEN it completes with the same command_hash as SIL, every waypoint once in order.
+TEST(RunHilFaults, DroppedAndDuplicatedMessagesSameHash) {
+    pfr::run::enter_private_netns();
+    TempDir tmp;
+    ASSERT_EQ(pfr_run("linear-1", "sil", tmp / "sil", {}), 0);
+    const auto t0 = Clock::now();
+    ASSERT_EQ(
+        pfr_run("linear-1", "hil", tmp / "hil", {"--drop", "0.05", "--dup", "0.05", "--seed", "3"}),
+        0);
+    const double wall = secs_since(t0);
+    const auto sil = read_json(tmp / "sil/summary.json");
+    const auto hil = read_json(tmp / "hil/summary.json");
+    const auto pj = read_json(tmp / "hil/plant.json");
+    EXPECT_EQ(hil.value("outcome", std::string()), "done");
+    EXPECT_TRUE(hil.value("every_waypoint_once_in_order", false));
+    EXPECT_EQ(sil.value("command_hash", std::string("sil?")),
+              hil.value("command_hash", std::string("hil?")));
+    EXPECT_GT(pj.value("dropped", 0), 0);
+    EXPECT_GT(pj.value("duplicated", 0), 0);
+    EXPECT_GT(pj.value("rerequests", 0), 0);
+    std::printf("linear-1 with 5 %% drop/dup: sil %s hil %s, %.2f s; plant dropped %d duplicated "
+                "%d rerequests %d chunk retransmits %d stale commands %d\n",
+                sil.value("command_hash", std::string()).c_str(),
+                hil.value("command_hash", std::string()).c_str(), wall, pj.value("dropped", 0),
+                pj.value("duplicated", 0), pj.value("rerequests", 0),
+                pj.value("chunk_retransmits", 0), pj.value("stale_commands", 0));
+}
+
+// GIVEN a HIL run of linear-1, WHEN pfr-test-inject floods every channel with foreign types,
+// truncated buffers and random bytes meanwhile, THEN the run completes with SIL's hash, the MCU's
+// status in the log counts rx_rejected > 0, and the plant counts "rejected" > 0.
+TEST(RunHilFaults, MalformedMessagesCountedAndIgnored) {
+    pfr::run::enter_private_netns();
+    TempDir tmp;
+    ASSERT_EQ(pfr_run("linear-1", "sil", tmp / "sil", {}), 0);
+    auto inject = spawn(kInject, {"3"}, "", tmp / "inject.out");
+    sleep_ms(100); // the flood is on before the run starts, and lasts beyond its end
+    const auto t0 = Clock::now();
+    auto pfr =
+        spawn(kPfr, {"run", "linear-1", "--mode", "hil", "--out", tmp / "hil", "--no-report"});
+    const int rc = wait_for(*pfr, 60.0);
+    const double wall = secs_since(t0);
+    int st = 0;
+    const bool inject_still_on = !inject->poll(&st);
+    EXPECT_EQ(wait_for(*inject, 10.0), 0);
+    ASSERT_EQ(rc, 0);
+    if (!inject_still_on) {
+        std::printf("note: the run (%.2f s) outlasted the injection\n", wall);
+    }
+    const auto sil = read_json(tmp / "sil/summary.json");
+    const auto hil = read_json(tmp / "hil/summary.json");
+    const auto pj = read_json(tmp / "hil/plant.json");
+    EXPECT_EQ(hil.value("outcome", std::string()), "done");
+    EXPECT_TRUE(hil.value("every_waypoint_once_in_order", false));
+    EXPECT_EQ(sil.value("command_hash", std::string("sil?")),
+              hil.value("command_hash", std::string("hil?")));
+    int statuses = 0;
+    const int32_t mcu_rejected = max_rx_rejected(tmp / "hil/run.lcmlog", &statuses);
+    EXPECT_GT(statuses, 0);
+    EXPECT_GT(mcu_rejected, 0);
+    EXPECT_GT(pj.value("rejected", 0), 0);
+    std::printf("malformed flood (%s messages): run %.2f s, hash sil %s hil %s; MCU rx_rejected "
+                "%d (max over %d statuses), plant rejected %d\n",
+                slurp(tmp / "inject.out").c_str(), wall,
+                sil.value("command_hash", std::string()).c_str(),
+                hil.value("command_hash", std::string()).c_str(), mcu_rejected, statuses,
+                pj.value("rejected", 0));
+}
+
+// GIVEN one long-lived pfr-mcu (as on a second machine with --lcm-url) and a finished run,
+// WHEN pfr-plant runs the same path again (a fresh run id by default, or a new one given), THEN
+// each run completes with the same command_hash; and WHEN it reuses the id of the run just
+// finished, THEN it fails at once with a message saying so (the MCU cannot tell that config from
+// a late re-send of the finished run's, so it keeps the old run).
+TEST(RunHilLongLivedMcu, ServesConsecutiveRuns) {
+    pfr::run::enter_private_netns();
+    TempDir tmp;
+    const std::string path = write_tiny_path(tmp);
+    auto mcu = spawn(kMcu, {}, tmp / "mcu.err");
+    ASSERT_EQ(run(kPlant, {path, "--out", tmp / "first"}, 30.0), 0);
+    const auto first = read_json(tmp / "first/plant.json");
+    EXPECT_EQ(first.value("outcome", std::string()), "done");
+    ASSERT_EQ(run(kPlant, {path, "--out", tmp / "fresh-id"}, 30.0), 0);
+    EXPECT_EQ(read_json(tmp / "fresh-id/plant.json").value("command_hash", std::string("3?")),
+              first.value("command_hash", std::string("1?")));
+    ASSERT_EQ(run(kPlant, {path, "--out", tmp / "new-id", "--run-id", "2"}, 30.0), 0);
+    const auto new_id = read_json(tmp / "new-id/plant.json");
+    EXPECT_EQ(new_id.value("command_hash", std::string("2?")),
+              first.value("command_hash", std::string("1?")));
+    // The same run id as a finished run: a clear error, not a hang or a misleading timeout.
+    const std::string err = tmp / "same-id.err";
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_EQ(run(kPlant, {path, "--out", tmp / "same-id", "--run-id", "2"}, 30.0, err), 1);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+    EXPECT_NE(slurp(err).find("already ran run id 2"), std::string::npos) << slurp(err);
+    int st = 0;
+    EXPECT_FALSE(mcu->poll(&st)) << "pfr-mcu exited with status " << st;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 7. Bad options.
+
+// GIVEN a bad option or a missing path, WHEN pfr run / pfr-mcu / pfr-plant start, THEN each exits
+// 2 at once with a message on stderr naming the option or file, and writes no summary.json.
+TEST(RunHilBadOptions, ExitTwoWithClearMessage) {
+    pfr::run::enter_private_netns(); // should one of them not exit, it stays in here
+    TempDir tmp;
+    struct Bad {
+        std::string exe;
+        std::vector<std::string> args;
+        std::string names;
+    };
+    const std::string o = tmp / "out";
+    const std::vector<Bad> cases = {
+        {kPfr, {"run", "linear-1", "--method", "foo", "--out", o + "1"}, "--method"},
+        {kPfr, {"run", "nosuchpath", "--out", o + "2"}, "nosuchpath"},
+        {kPfr, {"run", "linear-1", "--tv", "-1", "--out", o + "3"}, "--tv"},
+        {kPfr, {"run", "linear-1", "--mode", "hil", "--drop", "2", "--out", o + "4"}, "--drop"},
+        {kMcu, {"--drop", "2"}, "--drop"},
+        {kMcu, {"--watchdog-ms", "0"}, "--watchdog-ms"},
+        {kPlant, {"linear-1", "--tick", "0", "--out", o + "5"}, "--tick"},
+        {kPlant, {"nosuchpath", "--out", o + "6"}, "nosuchpath"},
+    };
+    int i = 0;
+    for (const auto &c : cases) {
+        const std::string err = tmp / ("err" + std::to_string(i++));
+        const std::string what = fs::path(c.exe).filename().string() + " " + joined(c.args);
+        EXPECT_EQ(run(c.exe, c.args, 10.0, err), 2) << what;
+        const std::string msg = slurp(err);
+        EXPECT_NE(msg.find(c.names), std::string::npos) << what << ": stderr: " << msg;
+        std::printf("%s -> %s", what.c_str(), msg.c_str());
+    }
+    for (int k = 1; k <= 6; k++) {
+        EXPECT_FALSE(fs::exists(o + std::to_string(k) + "/summary.json")) << o << k;
+    }
+}
+
+} // namespace

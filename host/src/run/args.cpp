@@ -2,12 +2,22 @@
 // SPDX-License-Identifier: MIT
 #include "pfr/run/args.hpp"
 
+#include <chrono>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 #include "pfr/path/path.hpp"
 #include "pfr/run_info_t.hpp"
 
 namespace pfr::run {
+
+int32_t fresh_run_id() {
+    const auto t = std::chrono::system_clock::now().time_since_epoch().count();
+    const uint64_t mix =
+        static_cast<uint64_t>(t) * 0x9E3779B97F4A7C15ull ^ static_cast<uint64_t>(getpid()) << 17;
+    const auto id = static_cast<int32_t>((mix >> 33) & 0x7FFFFFFF);
+    return id == 0 ? 1 : id;
+}
 
 void add_run_options(CLI::App *app, RunArgs &a) {
     app->add_option("PATH", a.path, "shipped path name (see `pfr path --list`) or a TOML path file")
@@ -55,7 +65,10 @@ void add_hil_options(CLI::App *app, RunArgs &a) {
     app->add_option("--dup", a.dup, "test only: duplicate outgoing messages with this probability")
         ->check(CLI::Range(0.0, 0.5));
     app->add_option("--seed", a.seed, "seed of the drop/duplicate sequence");
-    app->add_option("--run-id", a.run_id, "run identifier carried by every message");
+    app->add_option("--run-id", a.run_id,
+                    "run identifier carried by every message (default: a fresh one per run; a "
+                    "long-lived pfr-mcu takes a configuration with a new id as a new run)")
+        ->check(CLI::Range(0, 0x7FFFFFFF));
 }
 
 RunSpec make_spec(const RunArgs &a) {
@@ -84,7 +97,7 @@ RunSpec make_spec(const RunArgs &a) {
     o.adapt_km = a.adapt_km;
     o.start_in = {p.start[0], p.start[1], p.start[2]};
     validate(o);
-    spec.run_id = a.run_id;
+    spec.run_id = a.run_id != 0 ? a.run_id : fresh_run_id();
     return spec;
 }
 

@@ -92,11 +92,13 @@ LogContents read_log(const std::string &path) {
     int64_t next_tick = 0;
     uint64_t hash = 1469598103934665603ull;
     double ro = 0.5;
+    long good_end = 0; // file offset just after the last complete event
     for (;;) {
         lcm_eventlog_event_t *ev = lcm_eventlog_read_next_event(log);
         if (ev == nullptr) {
             break;
         }
+        good_end = std::ftell(log->f);
         out.events++;
         const std::string ch(ev->channel, static_cast<size_t>(ev->channellen));
         const auto *data = ev->data;
@@ -129,6 +131,7 @@ LogContents read_log(const std::string &path) {
             if (ev == nullptr) {
                 break; // a command whose truth never came: the plant stopped here
             }
+            good_end = std::ftell(log->f);
             out.events++;
             const std::string ch2(ev->channel, static_cast<size_t>(ev->channellen));
             pfr::plant_truth_t t{};
@@ -176,7 +179,14 @@ LogContents read_log(const std::string &path) {
             lcm_eventlog_free_event(ev);
         }
     }
+    // lcm_eventlog_read_next_event returns NULL at the end and on a cut-off event alike: a log
+    // that stops short of its size was truncated (a run killed mid-write, a partial copy).
+    const long pos = good_end;
     lcm_eventlog_destroy(log);
+    if (pos >= 0 && pos < static_cast<long>(st.st_size)) {
+        throw LogError(path + ": truncated: the event after byte " + std::to_string(pos) + " of " +
+                       std::to_string(st.st_size) + " is incomplete");
+    }
     if (out.events == 0) {
         throw LogError(path + ": no events (not an LCM log, or truncated at the start)");
     }

@@ -150,6 +150,11 @@ RunResult run_hil_plant(Session &s, const HilOptions &o, HilStats *stats_out) {
                                             " s (is pfr-mcu running on this "
                                             "LCM network?)");
     }
+    if (!s.finished() && link.status().ticks > 0) {
+        s.fail(Outcome::kMcuLost, "the MCU already ran run id " + std::to_string(rid) +
+                                      " (it ticked " + std::to_string(link.status().ticks) +
+                                      " times): use a fresh --run-id (the default)");
+    }
     // 2. Initial fill of the FIFO, every chunk acknowledged (re-sent as needed).
     if (!s.finished()) {
         const bool filled = handshake(

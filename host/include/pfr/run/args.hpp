@@ -27,7 +27,7 @@ struct RunArgs {
     bool adapt_km = false;
     std::string out = "out/run";
     std::string lcm_url;
-    int32_t run_id = 1;
+    int32_t run_id = 0; // 0: a fresh one per run (a long-lived pfr-mcu tells runs apart by it)
     // HIL node options.
     double command_timeout_ms = 10.0;
     int max_rerequests = 50;
@@ -41,6 +41,9 @@ struct RunArgs {
 void add_run_options(CLI::App *app, RunArgs &a);
 // Adds the plant node's transport options (timeouts, pacing, fault injection).
 void add_hil_options(CLI::App *app, RunArgs &a);
+
+// A new run identifier (1..2^31-1) from the clock and the process id.
+int32_t fresh_run_id();
 
 // Loads the path and builds the spec. Throws std::invalid_argument with a message naming the
 // file/line/key or option for bad input.
