@@ -5,3 +5,8 @@ add_test(NAME report_ci.hil_linear1
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/report_ci.sh $<TARGET_FILE:pfr>
                  ${CMAKE_BINARY_DIR}/report-ci)
 set_tests_properties(report_ci.hil_linear1 PROPERTIES TIMEOUT 300)
+
+add_test(NAME report_ci.bad_logs
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/bad_logs.sh $<TARGET_FILE:pfr>
+                 ${CMAKE_BINARY_DIR}/tests/bad-logs)
+set_tests_properties(report_ci.bad_logs PROPERTIES TIMEOUT 120)
