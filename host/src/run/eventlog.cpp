@@ -183,7 +183,7 @@ LogContents read_log(const std::string &path) {
     // that stops short of its size was truncated (a run killed mid-write, a partial copy).
     const long pos = good_end;
     lcm_eventlog_destroy(log);
-    if (pos >= 0 && pos < static_cast<long>(st.st_size)) {
+    if (out.events > 0 && pos >= 0 && pos < static_cast<long>(st.st_size)) {
         throw LogError(path + ": truncated: the event after byte " + std::to_string(pos) + " of " +
                        std::to_string(st.st_size) + " is incomplete");
     }
