@@ -2,6 +2,7 @@
 // SPDX-License-Identifier: MIT
 #include "command.hpp"
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <sys/stat.h>
@@ -38,7 +39,10 @@ const bool registered = pfr::cli::add_command("report", [](CLI::App &app) {
             const auto slash = a->log.rfind('/');
             out = slash == std::string::npos ? "." : a->log.substr(0, slash);
         }
-        mkdir(out.c_str(), 0755);
+        {
+            std::error_code ec; // an existing directory is fine; a failure shows below
+            std::filesystem::create_directories(out, ec);
+        }
         pfr::run::RunMeta meta;
         meta.mode = log.info.mode;
         meta.outcome = log.final_state == "done" ? "done" : log.final_state;

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -157,7 +158,10 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         } catch (const std::invalid_argument &e) {
             throw BadInput(e.what());
         }
-        mkdir(a->run.out.c_str(), 0755);
+        {
+            std::error_code ec; // an existing directory is fine; a failure shows below
+            std::filesystem::create_directories(a->run.out, ec);
+        }
         struct stat st {};
         if (stat(a->run.out.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
             throw BadInput("--out: cannot create directory " + a->run.out);

@@ -1,6 +1,7 @@
 // pfr-plant: the plant simulator node, master of simulated time, in lock-step with pfr-mcu over
 // LCM. SPDX-License-Identifier: MIT
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <sys/stat.h>
@@ -35,7 +36,10 @@ int main(int argc, char **argv) {
         return 2;
     }
     hil.progress = progress;
-    mkdir(a.out.c_str(), 0755);
+    {
+        std::error_code ec; // an existing directory is fine; a failure shows below
+        std::filesystem::create_directories(a.out, ec);
+    }
     try {
         pfr::run::EventLogWriter log(a.out + "/run.lcmlog");
         pfr::run::Session session(spec, hil.retransmit_s);
