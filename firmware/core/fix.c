@@ -37,6 +37,68 @@ uint32_t fix_isqrt64(uint64_t v) {
     return (uint32_t)root;
 }
 
+/* Seeds for fix_isqrt64_fast: W[i] = round(2^33.5 / sqrt(i + 32.5)) ~ 2^46 / sqrt(a) for the 96
+ * buckets a >> 25 = i + 32 of a normalised a in [2^30, 2^32); all in (2^30, 2^31]. Regenerate with
+ *   python3 -c "import math; print([round(2**33.5 / math.sqrt(i + 32.5)) for i in range(96)])" */
+static const uint32_t isqrt_seed[96] = {
+    2130900515u, 2098855072u, 2068213208u, 2038875364u, 2010751598u, 1983760420u, 1957827796u,
+    1932886296u, 1908874354u, 1885735628u, 1863418444u, 1841875310u, 1821062491u, 1800939636u,
+    1781469447u, 1762617387u, 1744351429u, 1726641819u, 1709460876u, 1692782810u, 1676583559u,
+    1660840642u, 1645533028u, 1630641020u, 1616146146u, 1602031062u, 1588279468u, 1574876026u,
+    1561806289u, 1549056637u, 1536614214u, 1524466875u, 1512603139u, 1501012140u, 1489683584u,
+    1478607716u, 1467775280u, 1457177486u, 1446805984u, 1436652834u, 1426710480u, 1416971728u,
+    1407429723u, 1398077927u, 1388910104u, 1379920300u, 1371102827u, 1362452250u, 1353963368u,
+    1345631207u, 1337451002u, 1329418191u, 1321528399u, 1313777432u, 1306161267u, 1298676040u,
+    1291318043u, 1284083712u, 1276969620u, 1269972473u, 1263089103u, 1256316458u, 1249651603u,
+    1243091706u, 1236634043u, 1230275986u, 1224014999u, 1217848637u, 1211774541u, 1205790433u,
+    1199894112u, 1194083452u, 1188356400u, 1182710970u, 1177145240u, 1171657354u, 1166245512u,
+    1160907976u, 1155643060u, 1150449133u, 1145324612u, 1140267967u, 1135277711u, 1130352405u,
+    1125490652u, 1120691096u, 1115952423u, 1111273357u, 1106652658u, 1102089122u, 1097581581u,
+    1093128899u, 1088729972u, 1084383727u, 1080089122u, 1075845140u,
+};
+
+static inline uint64_t mul_u32(uint32_t a, uint32_t b) {
+    return (uint64_t)a * b; /* one UMULL on Cortex-M3 */
+}
+
+uint32_t fix_isqrt64_fast(uint64_t v) {
+    if (v == 0u) {
+        return 0u;
+    }
+    /* Normalise: m = v * 4^k in [2^62, 2^64); floor(sqrt(v)) = floor(sqrt(m)) >> k. */
+    const unsigned sh = (unsigned)__builtin_clzll(v) & ~1u;
+    const uint64_t m = v << sh;
+    const uint32_t a = (uint32_t)(m >> 32); /* [2^30, 2^32) */
+    /* w ~ 2^46 / sqrt(a) in (2^30, 2^31]: table seed (rel. error < 2^-7), then two Newton steps
+     * w' = w * (3 - a*w^2/2^92) / 2 (rel. error < 2^-13, then < 2^-26; measured). Every product
+     * is 32x32 -> 64 bits: w^2 < 2^62 + 2^32, a * (w^2 >> 31) < 2^63, t ~ 2^30 < 3 * 2^30, and
+     * w * (3*2^30 - t) < 2^63. */
+    uint32_t w = isqrt_seed[(a >> 25) - 32u];
+    for (int i = 0; i < 2; i++) {
+        const uint32_t t = (uint32_t)(mul_u32(a, (uint32_t)(mul_u32(w, w) >> 31)) >> 31);
+        w = (uint32_t)(mul_u32(w, (3u << 30) - t) >> 31);
+    }
+    /* r0 = a*w / 2^30 ~ sqrt(a) * 2^16 ~ sqrt(m), within ~30 of it; minus 64 puts it below
+     * sqrt(m) (r0 >= 2^31 - 2^8 > 64: no wrap). One correction with the reciprocal,
+     * r = r0 + round((m - r0^2) / (2 sqrt(m))), where 1/(2 sqrt(m)) ~ w / 2^63 and
+     * m - r0^2 < 2^41, leaves r within 1 of floor(sqrt(m)) (measured); the two compares finish
+     * it. Anything else would fail the exact check below and take the digit recurrence. */
+    uint64_t r = (mul_u32(a, w) >> 30) - 64u;
+    const uint64_t d = m - r * r;
+    r += (mul_u32((uint32_t)(d >> 16), w) + ((uint64_t)1 << 46)) >> 47;
+    if (r > 0xFFFFFFFEu) {
+        r = 0xFFFFFFFEu; /* keeps (r + 1)^2 below 2^64 */
+    }
+    r -= (r * r > m) ? 1u : 0u;
+    r += ((r + 1u) * (r + 1u) <= m) ? 1u : 0u;
+    if (r * r > m || (r < 0xFFFFFFFFu && (r + 1u) * (r + 1u) <= m)) {
+        /* Not reached for any input tried (every |E| << 32 of servo_drive, every normalised top
+         * word with low word 0 and 2^32 - 1, 2e8 random): here so the result is always exact. */
+        return fix_isqrt64(v);
+    }
+    return (uint32_t)(r >> (sh >> 1));
+}
+
 q16_t q16_sqrt(q16_t a) {
     if (a <= 0) {
         return 0;

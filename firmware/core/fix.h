@@ -89,6 +89,11 @@ q16_t q16_sqrt(q16_t a);
 /* floor(sqrt(v)) for a 64-bit unsigned integer, exact. */
 uint32_t fix_isqrt64(uint64_t v);
 
+/* The same function (bit-identical for every v), multiply-only: a table seed and Newton steps on
+ * 1/sqrt, ~12 multiplies instead of 32 data-dependent iterations; about 6x faster on the host.
+ * Its result is checked exactly (r^2 <= v < (r+1)^2) and falls back to fix_isqrt64 otherwise. */
+uint32_t fix_isqrt64_fast(uint64_t v);
+
 /* floor(a*b/c) for unsigned a (64-bit), b and c (32-bit, c != 0), with an exact 96-bit
  * intermediate; saturates to UINT64_MAX when the quotient does not fit. */
 uint64_t fix_muldiv_u64(uint64_t a, uint32_t b, uint32_t c);

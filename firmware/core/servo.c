@@ -23,7 +23,9 @@
  * tick <= 1 ms):
  *   E        |R - C| <= 201 rad                       -> saturating subtract, fits q16
  *   sqrt|E|  <= 14.2, taken as round(sqrt(|E_raw| * 2^32)) = sqrt|E| * 2^24 < 2^31.5, so the
- *            curve is exact to 2^-25 rad^0.5 (rounding sqrt to q16 first would cost A*K1/2 LSB)
+ *            curve is exact to 2^-25 rad^0.5 (rounding sqrt to q16 first would cost A*K1/2 LSB);
+ *            the integer square root is fix_isqrt64_fast, exactly fix_isqrt64's floor (checked
+ *            for every |E_raw| in [0, 2^31) by tests/perf)
  *   A*K1     sqrt(2*1000*200) * K1 <= 633 * K1 <= 1265 (K1 <= 2), Q.20: < 2^30.3
  *   X'       A*K1 * sqrt|E|: < 2^30.3 * 2^31.5 = 2^61.8 before the shift by 28; saturated to
  *            q16 (only reachable for K1 > 1.6 at the largest KM, VSAT and E)
@@ -34,7 +36,11 @@
  * Every rounding is to nearest; C' and C carry at most 1/2 LSB of rounding per tick, which the
  * resync every T discards.
  *
- * Measured cost: see `make bench` (ctl_tick_ns for 3 joints on the host).
+ * Measured cost (`pfr-bench-sil`, ctl_tick_ns: 3 joints on the host, a 2-core Zen 5 VM, pinned,
+ * median): ctl_tick ~80 ns, 938 instructions (callgrind), of which servo_drive ~188 per joint,
+ * ~76 of them in fix_isqrt64_fast; with the 32-step digit recurrence it was ~170 ns and 1845.
+ * On Cortex-M3 fix_isqrt64_fast is ~100 straight-line Thumb-2 instructions (UMULL, CLZ), the
+ * recurrence ~800 (static counts from arm-none-eabi-objdump).
  */
 
 static q16_t q16_clamp(int64_t v, q16_t lim) {
@@ -145,7 +151,7 @@ void servo_sample(servo_t *s, const servo_consts_t *k, q16_t cr, q16_t crd) {
 void servo_drive(servo_t *s, const servo_consts_t *k, q16_t r, servo_out_t *out) {
     const q16_t e = q16_sub_sat(r, s->c);
     const uint64_t ue = (uint64_t)(uint32_t)q16_abs_sat(e) << 32;
-    uint64_t sq24 = fix_isqrt64(ue); /* sqrt|E| * 2^24, rounded to nearest below */
+    uint64_t sq24 = fix_isqrt64_fast(ue); /* sqrt|E| * 2^24, rounded to nearest below */
     if (ue > sq24 * sq24 + sq24) {
         sq24++;
     }

@@ -74,12 +74,13 @@ int main(int argc, char **argv) {
         } else if (std::strcmp(argv[i], "--ctl-ticks") == 0 && i + 1 < argc) {
             ctl_ticks = std::atoi(argv[++i]);
         } else {
-            std::printf("Usage: pfr-bench-sil [--sil-reps N] [--ctl-ticks N]\n"
-                        "Prints JSON: sil_real_time_factor (circle, 50 us tick, no log; median of N "
-                        "runs, default 5), sil_ns_per_tick, ctl_tick_ns (3 joints; N ticks, default "
-                        "2000000). N = 0 skips that part.\n");
-            return argc == 2 && (std::strcmp(argv[1], "-h") == 0 ||
-                                 std::strcmp(argv[1], "--help") == 0)
+            std::printf(
+                "Usage: pfr-bench-sil [--sil-reps N] [--ctl-ticks N]\n"
+                "Prints JSON: sil_real_time_factor (circle, 50 us tick, no log; median of N "
+                "runs, default 5), sil_ns_per_tick, ctl_tick_ns (3 joints; N ticks, default "
+                "2000000). N = 0 skips that part.\n");
+            return argc == 2 &&
+                           (std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0)
                        ? 0
                        : 2;
         }

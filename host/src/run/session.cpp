@@ -2,8 +2,14 @@
 // SPDX-License-Identifier: MIT
 #include "pfr/run/session.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#include <unistd.h>
+#endif
 
 #include "pfr/common/fixq.hpp"
 #include "pfr/plant_truth_t.hpp"
@@ -47,6 +53,30 @@ std::vector<JointPoint> to_joints(const std::vector<Vec3> &wps, double ro) {
         out.push_back(p);
     }
     return out;
+}
+
+// Room for `n` trace samples, once, up front: growing by doubling copied the trace about twice
+// and touched twice the memory. Untouched capacity costs no memory. The buffer is then filled
+// front to back, 168 B per tick, and the first touch of fresh memory is what that costs: on the
+// 2-core VM this was measured on, 15 us per 4 KiB page (~600 ns per tick, far more than the
+// rest of the tick); advised for transparent huge pages, 0.3-8 us per 4 KiB (a 2 MiB fault
+// zeroes and maps the lot at once; the upper figure when the hypervisor must back it too).
+// Advice only: where it is refused or THP is off, nothing changes but speed.
+void reserve_trace(std::vector<TraceSample> &v, uint64_t n) {
+    v.reserve(static_cast<size_t>(n));
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    const auto page = static_cast<uintptr_t>(sysconf(_SC_PAGESIZE));
+    const auto begin = reinterpret_cast<uintptr_t>(v.data());
+    if (page > 0u) {
+        // Whole pages: the start rounded down (the allocator's header page joins the range,
+        // which is harmless), the end down.
+        const uintptr_t first = begin / page * page;
+        const uintptr_t last = (begin + v.capacity() * sizeof(TraceSample)) / page * page;
+        if (last > first) {
+            (void)madvise(reinterpret_cast<void *>(first), last - first, MADV_HUGEPAGE);
+        }
+    }
+#endif
 }
 
 const char *fault_name(int f) {
@@ -171,13 +201,15 @@ bool Session::on_command(const pfr::drive_command_t &cmd) {
     record(cmd);
 
     // FNV-1a 64 over every command's voltages (raw Q15.16, little-endian), in tick order.
+    uint64_t h = hash_;
     for (int j = 0; j < 3; j++) {
         const auto u = static_cast<uint32_t>(cmd.volt[j]);
-        for (int s = 0; s < 32; s += 8) {
-            hash_ ^= (u >> s) & 0xFFu;
-            hash_ *= 1099511628211ull;
-        }
+        h = (h ^ (u & 0xFFu)) * 1099511628211ull;
+        h = (h ^ ((u >> 8) & 0xFFu)) * 1099511628211ull;
+        h = (h ^ ((u >> 16) & 0xFFu)) * 1099511628211ull;
+        h = (h ^ (u >> 24)) * 1099511628211ull;
     }
+    hash_ = h;
 
     Eigen::Vector3d v;
     for (int j = 0; j < 3; j++) {
@@ -239,10 +271,18 @@ void Session::record(const pfr::drive_command_t &cmd) {
         }
         log(PFR_CH_TRUTH, tr);
     }
-    if (tick_ % trace_stride_ != 0) {
+    // trace_stride_ is a power of two (it only ever doubles), so the mask is the modulo.
+    if ((tick_ & (trace_stride_ - 1u)) != 0) {
         return;
     }
-    TraceSample s;
+    if (trace_.samples.capacity() == 0) {
+        // Up front at most 2^18 samples (44 MB of address space, the default cap's 200000 fit);
+        // a larger trace_cap grows the vector as before.
+        const uint64_t upfront = uint64_t{1} << 18;
+        reserve_trace(trace_.samples,
+                      std::min({spec_.options.trace_cap, max_ticks_ + 1u, upfront}));
+    }
+    TraceSample &s = trace_.samples.emplace_back(); // filled in place: no copy of 168 B
     s.tick = tick_;
     s.t = sim_time_s();
     for (size_t j = 0; j < 3; j++) {
@@ -255,7 +295,6 @@ void Session::record(const pfr::drive_command_t &cmd) {
         s.current_a[j] = state_.current[jj];
     }
     s.wp_index = cmd.wp_index < 0 ? UINT32_MAX : static_cast<uint32_t>(cmd.wp_index);
-    trace_.samples.push_back(s);
     if (trace_.samples.size() >= spec_.options.trace_cap) {
         // Keep every other sample and double the stride: even, deterministic decimation.
         size_t w = 0;

@@ -1,9 +1,10 @@
-// SIL runner: Session <-> firmware app through encoded messages, in one thread.
+// SIL runner: Session <-> firmware app in one thread; encoded messages except the per-tick pair.
 // SPDX-License-Identifier: MIT
 #include "pfr/run/sil.hpp"
 
 #include <chrono>
 #include <memory>
+#include <string>
 
 #include "pfr_channels.h"
 
@@ -15,6 +16,13 @@ extern "C" {
 namespace pfr::run {
 
 namespace {
+
+// deliver_state copies these field by field; a field added to the .lcm must be added there too
+// (this catches most additions; tests/perf/sil_direct_test.cpp, which compares the logged bytes
+// with the encoded path's, catches all).
+static_assert(sizeof(pfr::sensor_state_t) == sizeof(pfr_sensor_state_t), "sensor_state_t fields");
+static_assert(sizeof(pfr::drive_command_t) == sizeof(pfr_drive_command_t),
+              "drive_command_t fields");
 
 class SilMcu {
   public:
@@ -31,6 +39,52 @@ class SilMcu {
         app_dispatch(app_.get(), ch, buf_.data(), static_cast<uint32_t>(buf_.size()),
                      static_cast<uint32_t>(s_.sim_utime()));
         collect();
+    }
+
+    // The per-tick exchange, without the byte codec: the handler app_dispatch calls after
+    // decoding, with the fields copied one by one. The lcm encoding of these integer fields is
+    // lossless, so the command is the one the encoded path gives (same command hash; HIL still
+    // runs the codec); the log gets both messages, encoded, when there is a sink.
+    void deliver_state(const pfr::sensor_state_t &m) {
+        // Channel names built once, not per tick (Session::log takes a std::string).
+        static const std::string kState = PFR_CH_STATE;
+        static const std::string kCommand = PFR_CH_COMMAND;
+        s_.log(kState, m);
+        const auto now_us = static_cast<uint32_t>(s_.sim_utime());
+        hal_sil_set_time_us(now_us);
+        pfr_sensor_state_t in;
+        in.utime = m.utime;
+        in.tick = m.tick;
+        in.run_id = m.run_id;
+        in.num_joints = m.num_joints;
+        for (int j = 0; j < 3; j++) {
+            in.pos[j] = m.pos[j];
+            in.vel[j] = m.vel[j];
+        }
+        pfr_drive_command_t out;
+        if (!app_on_state(app_.get(), &in, now_us, &out)) {
+            return; // what app_dispatch does: no reply
+        }
+        cmd_.utime = out.utime;
+        cmd_.tick = out.tick;
+        cmd_.run_id = out.run_id;
+        cmd_.num_joints = out.num_joints;
+        for (int j = 0; j < 3; j++) {
+            cmd_.volt[j] = out.volt[j];
+            cmd_.ref[j] = out.ref[j];
+            cmd_.model_pos[j] = out.model_pos[j];
+            cmd_.err[j] = out.err[j];
+        }
+        cmd_.wp_index = out.wp_index;
+        cmd_.done_first = out.done_first;
+        cmd_.done_count = out.done_count;
+        cmd_.state = out.state;
+        cmd_.fault = out.fault;
+        cmd_.underrun = out.underrun;
+        cmd_.chunk_ack = out.chunk_ack;
+        cmd_.fifo_free = out.fifo_free;
+        have_cmd_ = true;
+        s_.log(kCommand, cmd_);
     }
 
     const pfr::drive_command_t *last_command() const { return have_cmd_ ? &cmd_ : nullptr; }
@@ -79,7 +133,7 @@ RunResult run_sil(Session &s, const std::function<void(const pfr::drive_command_
     mcu.deliver(HAL_CH_CONTROL, PFR_CH_CONTROL, s.control_message(pfr::mcu_control_t::OP_START));
     while (!s.finished()) {
         mcu.clear_command();
-        mcu.deliver(HAL_CH_STATE, PFR_CH_STATE, s.state_message());
+        mcu.deliver_state(s.state_message());
         const pfr::drive_command_t *cmd = mcu.last_command();
         if (cmd == nullptr) {
             s.fail(Outcome::kMcuLost, "MCU gave no command for tick " + std::to_string(s.tick()));

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -105,6 +106,10 @@ class CartesianModel {
         Eigen::Array3d kt_j, bm_j, inv_j, inv_l, kv_l, r_l;
     };
     const Coeffs &coeffs() const { return k_; }
+    // Identity of this parameter set: unique per construction, shared by copies (the model never
+    // changes after construction, so equal ids mean equal coefficients). The integrator keys its
+    // per-step-size matrices on it.
+    uint64_t id() const { return id_; }
 
   private:
     struct Unchecked {};
@@ -114,6 +119,7 @@ class CartesianModel {
     Eigen::Vector3d tm_, j_tot_, tl_gravity_;
     Coeffs k_;
     bool has_disturbance_ = false;
+    uint64_t id_ = 0;
 };
 
 struct ModelResult {
@@ -148,9 +154,11 @@ StepStatus step_impl(const CartesianModel &model, CartesianState &state,
 
 // Advances `state` from time t (s) to t + dt with the terminal voltages `volts` (3-vector, V,
 // per joint X, Y, Z) held over the whole interval (zero-order hold, as the MCU's DAC), by
-// `substeps` classic RK4 steps of dt/substeps each (cost scales with substeps). Allocation-free;
-// measured ~40 ns per call for 3 joints, substeps = 1, -O2, idle core (65-130 ns with the
-// machine loaded): pfr-bench-plant. The SIL budget is 25 us per tick for 2000x real time.
+// `substeps` classic RK4 steps of dt/substeps each (cost scales with substeps), evaluated as
+// matrices precomputed per (model, step) and cached per thread (see cartesian.cpp): the same RK4
+// up to floating-point rounding. Allocation-free; measured ~24 ns per call for 3 joints,
+// substeps = 1, -O2, pinned core (~38 ns stage by stage): pfr-bench-plant. The SIL budget for
+// 2000x real time is 25 ns per 50 us tick for everything.
 template <typename DV>
 StepStatus step(const CartesianModel &model, CartesianState &state,
                 const Eigen::MatrixBase<DV> &volts, double dt, double t, int substeps = 1) {
