@@ -106,6 +106,25 @@ TEST(RunSil, CirclePositionStepCompletesInOrder) {
     }
 }
 
+// Issue 5's goal, peak path error <= 0.6 mil per axis on the circle (position, STEP, VALMIN
+// 0.001): with the listing's T = 250 us the Y axis reaches ~0.71 mil (the model-to-motor gap
+// between resyncs; see the test above); resyncing every 150 us or faster meets it.
+TEST(RunSil, CirclePathErrorWithinGoalWithFasterResync) {
+    for (int divider : {1, 3}) {
+        auto spec = circle_spec(Method::kPosition, Excitation::kStep);
+        spec.options.sample_divider = divider;
+        Session s(spec);
+        const auto r = run_sil(s);
+        ASSERT_EQ(r.outcome, Outcome::kDone) << r.message;
+        const auto pe = s.peak_path_error_in();
+        std::printf("T = %d us: circle peak path error [%.3f %.3f %.3f] mil\n", 50 * divider,
+                    pe[0] * 1e3, pe[1] * 1e3, pe[2] * 1e3);
+        for (double e : pe) {
+            EXPECT_LE(e, 0.6e-3) << "sample divider " << divider;
+        }
+    }
+}
+
 // A long path (10^5 points) streams through the 64-entry FIFO: every point once, in order, no
 // underrun, and no chunk ever exceeded the space the MCU reported.
 TEST(RunSil, LongPathStreamsThroughSmallFifo) {
