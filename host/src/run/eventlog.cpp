@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "pfr/run/eventlog.hpp"
 
+#include "pfr/run/command_hash.hpp"
+
 #include <cstdio>
 #include <lcm/eventlog.h>
 #include <sys/stat.h>
@@ -90,7 +92,7 @@ LogContents read_log(const std::string &path) {
     LogContents out;
     bool have_info = false;
     int64_t next_tick = 0;
-    uint64_t hash = 1469598103934665603ull;
+    uint64_t hash = kCommandHashInit;
     double ro = 0.5;
     long good_end = 0; // file offset just after the last complete event
     for (;;) {
@@ -139,13 +141,7 @@ LogContents read_log(const std::string &path) {
                 lcm_eventlog_free_event(ev);
                 continue;
             }
-            for (int j = 0; j < 3; j++) {
-                const auto u = static_cast<uint32_t>(c.volt[j]);
-                for (int s = 0; s < 32; s += 8) {
-                    hash ^= (u >> s) & 0xFFu;
-                    hash *= 1099511628211ull;
-                }
-            }
+            hash = command_hash_add(hash, c.volt);
             TraceSample s;
             s.tick = static_cast<uint64_t>(c.tick);
             s.t = t.t;

@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "pfr/run/session.hpp"
 
+#include "pfr/run/command_hash.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -201,15 +203,7 @@ bool Session::on_command(const pfr::drive_command_t &cmd) {
     record(cmd);
 
     // FNV-1a 64 over every command's voltages (raw Q15.16, little-endian), in tick order.
-    uint64_t h = hash_;
-    for (int j = 0; j < 3; j++) {
-        const auto u = static_cast<uint32_t>(cmd.volt[j]);
-        h = (h ^ (u & 0xFFu)) * 1099511628211ull;
-        h = (h ^ ((u >> 8) & 0xFFu)) * 1099511628211ull;
-        h = (h ^ ((u >> 16) & 0xFFu)) * 1099511628211ull;
-        h = (h ^ (u >> 24)) * 1099511628211ull;
-    }
-    hash_ = h;
+    hash_ = command_hash_add(hash_, cmd.volt);
 
     Eigen::Vector3d v;
     for (int j = 0; j < 3; j++) {

@@ -14,6 +14,7 @@
 #include "pfr/mcu_control_t.hpp"
 #include "pfr/mcu_status_t.hpp"
 #include "pfr/plant/plant.hpp"
+#include "pfr/run/command_hash.hpp"
 #include "pfr/run/options.hpp"
 #include "pfr/run/streamer.hpp"
 #include "pfr/run/trace.hpp"
@@ -109,7 +110,7 @@ class Session {
     bool done_seen_ = false;
     uint64_t settle_ticks_;
     uint32_t next_done_ = 0;
-    uint64_t hash_ = 1469598103934665603ull; // FNV-1a 64 offset basis
+    uint64_t hash_ = kCommandHashInit;
     uint64_t stale_ = 0;
     uint32_t underruns_ = 0;
     double completion_s_ = -1.0;
