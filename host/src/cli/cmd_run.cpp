@@ -19,7 +19,6 @@
 #include "pfr/run/outputs.hpp"
 #include "pfr/run/process.hpp"
 #include "pfr/run/sil.hpp"
-#include "pfr_channels.h"
 
 namespace {
 using pfr::cli::BadInput;
@@ -92,10 +91,7 @@ std::vector<std::string> plant_argv(const pfr::run::RunArgs &a) {
 pfr::run::RunMeta run_sil(const pfr::run::RunArgs &a, const pfr::run::RunSpec &spec) {
     pfr::run::EventLogWriter log(a.out + "/run.lcmlog");
     pfr::run::Session session(spec);
-    session.set_sink([&](const std::string &ch, const std::vector<uint8_t> &b, int64_t t) {
-        log.write(ch, b, t);
-    });
-    session.log(PFR_CH_RUN_INFO, pfr::run::make_run_info(a, spec, "sil"));
+    pfr::run::log_run(session, log, a, "sil");
     const auto r = pfr::run::run_sil(session);
     log.close();
     return {"sil", pfr::run::to_string(r.outcome), r.message, r.wall_time_s, r.command_hash};
@@ -167,13 +163,9 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
             throw BadInput("--out: cannot create directory " + a->run.out);
         }
         const auto meta = a->mode == "sil" ? run_sil(a->run, spec) : run_hil(a->run);
-        const auto log = pfr::run::read_log(a->run.out + "/run.lcmlog");
-        const auto summary = pfr::run::make_summary(log, meta);
-        pfr::run::write_trace_csv(a->run.out + "/trace.csv", log.trace);
-        pfr::run::write_file_atomic(a->run.out + "/summary.json", summary.dump(2) + "\n");
-        if (!a->no_report) {
-            pfr::run::render_report(log, summary, a->run.out);
-        }
+        const auto done = pfr::run::finish_run(a->run.out, meta, !a->no_report);
+        const auto &log = done.log;
+        const auto &summary = done.summary;
         if (!a->quiet) {
             const auto &pe = summary["peak_path_error_in"];
             std::printf("%s %s: %s, %zu points, %llu ticks, completion %.4f s, peak path error "

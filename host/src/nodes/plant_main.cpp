@@ -9,7 +9,6 @@
 #include "pfr/run/args.hpp"
 #include "pfr/run/eventlog.hpp"
 #include "pfr/run/outputs.hpp"
-#include "pfr_channels.h"
 
 int main(int argc, char **argv) {
     pfr::run::RunArgs a;
@@ -43,10 +42,7 @@ int main(int argc, char **argv) {
     try {
         pfr::run::EventLogWriter log(a.out + "/run.lcmlog");
         pfr::run::Session session(spec, hil.retransmit_s);
-        session.set_sink([&](const std::string &ch, const std::vector<uint8_t> &b, int64_t t) {
-            log.write(ch, b, t);
-        });
-        session.log(PFR_CH_RUN_INFO, pfr::run::make_run_info(a, spec, "hil"));
+        pfr::run::log_run(session, log, a, "hil");
         pfr::run::HilStats stats;
         const auto r = pfr::run::run_hil_plant(session, hil, &stats);
         log.close();

@@ -8,6 +8,7 @@
 
 #include "pfr/path/path.hpp"
 #include "pfr/run_info_t.hpp"
+#include "pfr_channels.h"
 
 namespace pfr::run {
 
@@ -156,6 +157,13 @@ std::string options_json(const RunArgs &a, const RunSpec &spec) {
     }
     j["firmware"] = fw;
     return j.dump();
+}
+
+void log_run(Session &session, EventLogWriter &log, const RunArgs &a, const std::string &mode) {
+    session.set_sink([&log](const std::string &ch, const std::vector<uint8_t> &b, int64_t t) {
+        log.write(ch, b, t);
+    });
+    session.log(PFR_CH_RUN_INFO, make_run_info(a, session.spec(), mode));
 }
 
 pfr::run_info_t make_run_info(const RunArgs &a, const RunSpec &spec, const std::string &mode) {

@@ -8,6 +8,7 @@
 #include <lcm/eventlog.h>
 #include <sys/stat.h>
 
+#include "pfr/common/fixq.hpp"
 #include "pfr/drive_command_t.hpp"
 #include "pfr/plant_truth_t.hpp"
 #include "pfr_channels.h"
@@ -146,8 +147,8 @@ LogContents read_log(const std::string &path) {
             s.tick = static_cast<uint64_t>(c.tick);
             s.t = t.t;
             for (size_t j = 0; j < 3; j++) {
-                s.ref_in[j] = c.ref[j] / 65536.0 * ro;
-                s.model_in[j] = c.model_pos[j] / 65536.0 * ro;
+                s.ref_in[j] = fixq::to_double(c.ref[j]) * ro;
+                s.model_in[j] = fixq::to_double(c.model_pos[j]) * ro;
                 s.tip_in[j] = t.tip_pos[j];
                 s.tip_vel_in_s[j] = t.tip_vel[j];
                 s.volt[j] = t.volt[j];

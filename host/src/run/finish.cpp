@@ -29,6 +29,18 @@ std::string fmt(const nlohmann::json &v) {
 }
 } // namespace
 
+Finished finish_run(const std::string &dir, const RunMeta &meta, bool report) {
+    Finished f;
+    f.log = read_log(dir + "/run.lcmlog");
+    f.summary = make_summary(f.log, meta);
+    write_trace_csv(dir + "/trace.csv", f.log.trace);
+    write_file_atomic(dir + "/summary.json", f.summary.dump(2) + "\n");
+    if (report) {
+        render_report(f.log, f.summary, dir);
+    }
+    return f;
+}
+
 std::vector<std::string> render_report(const LogContents &log, const nlohmann::json &summary,
                                        const std::string &out_dir) {
     pfr::report::Options o;

@@ -226,13 +226,7 @@ RunResult run_hil_plant(Session &s, const HilOptions &o, HilStats *stats_out) {
                          s.trace().advances.size(), s.spec().waypoints_in.size());
         }
     }
-    RunResult r;
-    r.outcome = s.outcome();
-    r.message = s.message();
-    r.ticks = s.tick();
-    r.completion_time_s = s.completion_time_s();
-    r.command_hash = s.command_hash();
-    r.wall_time_s = secs_since(t_run0);
+    const RunResult r = result_of(s, secs_since(t_run0));
     if (stats_out) {
         *stats_out = stats;
     }

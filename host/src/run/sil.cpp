@@ -147,13 +147,18 @@ RunResult run_sil(Session &s, const std::function<void(const pfr::drive_command_
             mcu.deliver(HAL_CH_WAYPOINTS, PFR_CH_WAYPOINTS, c);
         }
     }
+    return result_of(s,
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+}
+
+RunResult result_of(const Session &s, double wall_time_s) {
     RunResult r;
     r.outcome = s.outcome();
     r.message = s.message();
     r.ticks = s.tick();
     r.completion_time_s = s.completion_time_s();
     r.command_hash = s.command_hash();
-    r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.wall_time_s = wall_time_s;
     return r;
 }
 

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "pfr/run/eventlog.hpp"
 #include "pfr/run/hil.hpp"
 #include "pfr/run/session.hpp"
 #include "pfr/run_info_t.hpp"
@@ -51,6 +52,9 @@ RunSpec make_spec(const RunArgs &a);
 HilOptions make_hil_options(const RunArgs &a);
 // The run's options as JSON (for run_info_t and summary.json's "config").
 std::string options_json(const RunArgs &a, const RunSpec &spec);
+// Sends every message of `session` to `log`, starting with the run_info_t record (mode sil/hil).
+void log_run(Session &session, EventLogWriter &log, const RunArgs &a, const std::string &mode);
+
 // The run_info_t record that opens every log.
 pfr::run_info_t make_run_info(const RunArgs &a, const RunSpec &spec, const std::string &mode);
 

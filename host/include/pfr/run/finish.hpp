@@ -9,6 +9,14 @@
 
 namespace pfr::run {
 
+// Everything a run leaves besides its log, from DIR/run.lcmlog: DIR/trace.csv, DIR/summary.json
+// and, if `report`, the figures and index.html. Returns the log and the summary.
+struct Finished {
+    LogContents log;
+    nlohmann::json summary;
+};
+Finished finish_run(const std::string &dir, const RunMeta &meta, bool report);
+
 // Renders the figures, CSVs and index.html of a run log into out_dir. Throws LogError for a bad
 // log (missing, empty, truncated, foreign) and std::runtime_error for an unwritable out_dir.
 // Returns the files written.

@@ -16,6 +16,9 @@ struct RunResult {
     double wall_time_s = 0.0;
 };
 
+// The result of a finished session; wall_time_s is the caller's measurement.
+RunResult result_of(const Session &s, double wall_time_s);
+
 // Runs `session` to its end. `on_tick` (optional) is called after every applied command, with the
 // command, before the plant state moves on (e.g. for step timings). Thread-safe: each thread has
 // its own mailbox, so sweeps may run SIL sessions in parallel.
