@@ -12,10 +12,10 @@ void ctl_config_default(ctl_config_t *cfg) {
     cfg->sample_divider = 5u; /* T = 0.00025 */
     cfg->method = (uint32_t)SEQ_METHOD_POSITION;
     cfg->excitation = (uint32_t)SEQ_EXC_STEP;
-    cfg->tv_ticks = 150u;             /* TV1 = 0.0075 s */
-    cfg->tstep_ticks = 160u;          /* 0.008 s: the velocity-method circle, Ch. VI */
-    cfg->adapt_km = 0u;               /* off: see issue 3 (Y axis drops to ~19 ms with it on) */
-    cfg->valmin = Q16_RATIO(1, 1000); /* VALMIN = 0.001 rad (66 LSB = 0.001007) */
+    cfg->tv_ticks = 150u;    /* TV1 = 0.0075 s */
+    cfg->tstep_ticks = 160u; /* 0.008 s: the velocity-method circle, Ch. VI */
+    cfg->adapt_km = 0u;      /* off: see issue 3 (Y axis 1.0 step drops to ~18 ms with it on) */
+    cfg->valmin = Q16_RATIO(1, 1000);         /* VALMIN = 0.001 rad (66 LSB = 0.001007) */
     cfg->pos_limit = Q16_RATIO(100531, 1000); /* 2*pi*16 rad */
     static const q16_t km[3] = {Q16_RATIO(5929, 100), Q16_RATIO(9025, 100), Q16_RATIO(7744, 100)};
     for (uint32_t j = 0; j < CTL_MAX_JOINTS; j++) {

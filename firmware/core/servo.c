@@ -59,20 +59,27 @@ static q32_t kmt_of(q16_t km, uint32_t tick_ns) {
     return (q32_t)fix_muldiv_u64(a, 65536u, 1000000000u);
 }
 
+/* A*K1 in Q.20 for a model KM (the listing computes A = SQRT(2*KM*VSAT) in its DERIVATIVE
+ * section, so A follows KM when the adaptation changes it). km_raw*vsat_raw = KM*VSAT*2^32, times
+ * 2 and 2^8 is 2*KM*VSAT*2^40 <= 2^58.6, whose square root is A*2^20. Rounded to nearest. */
+static int64_t ak1_of(q16_t km, q16_t vsat, q16_t k1) {
+    const uint64_t x = (2u * (uint64_t)(uint32_t)km * (uint64_t)(uint32_t)vsat) << 8;
+    uint64_t a = fix_isqrt64(x);
+    if (x > a * a + a) {
+        a++;
+    }
+    return fix_rshift_round((int64_t)a * (int64_t)k1, 16u);
+}
+
 bool servo_consts_init(servo_consts_t *k, const servo_params_t *p, const ctl_config_t *cfg) {
     /* K1 > 1 would ask for more deceleration than the model has; 2 leaves room to experiment. */
     if (p->km <= 0 || p->km > 1000 * Q16_ONE || p->vsat <= 0 || p->vsat > 200 * Q16_ONE ||
         p->k2 <= 0 || p->k1 <= 0 || p->k1 > 2 * Q16_ONE || p->k < 0 || p->k > 10 * Q16_ONE) {
         return false;
     }
-    /* A = sqrt(2*KM*VSAT) in Q.20: km_raw*vsat_raw = KM*VSAT*2^32, times 2 and 2^8 is
-     * 2*KM*VSAT*2^40 <= 2^58.6, whose square root is A*2^20. Rounded to nearest. */
-    const uint64_t x = (2u * (uint64_t)(uint32_t)p->km * (uint64_t)(uint32_t)p->vsat) << 8;
-    uint64_t a = fix_isqrt64(x);
-    if (x > a * a + a) {
-        a++;
-    }
-    k->ak1_q20 = fix_rshift_round((int64_t)a * (int64_t)p->k1, 16u);
+    k->k1 = p->k1;
+    k->km0 = p->km;
+    k->ak1_q20 = ak1_of(p->km, p->vsat, p->k1);
     k->k = p->k;
     k->k2 = p->k2;
     k->vsat = p->vsat;
@@ -91,6 +98,7 @@ void servo_reset(servo_t *s, const servo_consts_t *k, q16_t km, q16_t pos, q16_t
     s->xd = 0;
     s->km = km;
     s->kmt = kmt_of(km, k->tick_ns);
+    s->ak1_q20 = (km == k->km0) ? k->ak1_q20 : ak1_of(km, k->vsat, k->k1);
     s->n = 0;
     s->sw = false;
 }
@@ -140,6 +148,7 @@ void servo_sample(servo_t *s, const servo_consts_t *k, q16_t cr, q16_t crd) {
             if (adapt_estimate(s, k, cr, &km)) {
                 s->km = km;
                 s->kmt = kmt_of(km, k->tick_ns);
+                s->ak1_q20 = ak1_of(km, k->vsat, k->k1);
             }
         }
     }
@@ -155,7 +164,7 @@ void servo_drive(servo_t *s, const servo_consts_t *k, q16_t r, servo_out_t *out)
     if (ue > sq24 * sq24 + sq24) {
         sq24++;
     }
-    const q16_t mag = q16_sat64(fix_rshift_round(k->ak1_q20 * (int64_t)sq24, 28u));
+    const q16_t mag = q16_sat64(fix_rshift_round(s->ak1_q20 * (int64_t)sq24, 28u));
     const q16_t xd = (e < 0) ? -mag : mag; /* mag >= 0 and <= Q16_MAX: negation is safe */
     const q16_t xe = q16_sub_sat(xd, q16_mul_sat(k->k, s->cd));
     const q16_t v = q16_clamp(fix_rshift_round((int64_t)k->k2 * (int64_t)xe, 16u), k->vsat);

@@ -11,7 +11,10 @@
 
 /* Constants derived once from the configuration (ctl_init), so the tick is a few integer ops. */
 typedef struct {
-    int64_t ak1_q20; /* A*K1 = sqrt(2*KM*VSAT)*K1, (rad/s)/sqrt(rad), Q.20 (< 2^31) */
+    int64_t ak1_q20; /* A*K1 = sqrt(2*KM*VSAT)*K1 for the configured KM, (rad/s)/sqrt(rad), Q.20
+                      * (< 2^31) */
+    q16_t km0;       /* the configured KM */
+    q16_t k1;        /* K1 */
     q16_t k;         /* K */
     q16_t k2;        /* K2, V per rad/s */
     q16_t vsat;      /* V */
@@ -24,14 +27,15 @@ typedef struct {
 
 /* Mutable state of one joint's computer model. */
 typedef struct {
-    q16_t c;    /* model position C, rad */
-    q16_t cd;   /* model velocity C', rad/s */
-    q16_t v;    /* last drive voltage, V */
-    q16_t xd;   /* last commanded velocity X', rad/s (the adaptation's stop test) */
-    q16_t km;   /* model KM in use (changes only with adaptation), rad/s^2 per V */
-    q32_t kmt;  /* KM*tick: velocity change per volt per tick, (rad/s)/V; follows km */
-    uint32_t n; /* samples taken (listing N) */
-    bool sw;    /* adaptation finished (listing SW) */
+    q16_t c;         /* model position C, rad */
+    q16_t cd;        /* model velocity C', rad/s */
+    q16_t v;         /* last drive voltage, V */
+    q16_t xd;        /* last commanded velocity X', rad/s (the adaptation's stop test) */
+    q16_t km;        /* model KM in use (changes only with adaptation), rad/s^2 per V */
+    q32_t kmt;       /* KM*tick: velocity change per volt per tick, (rad/s)/V; follows km */
+    int64_t ak1_q20; /* A*K1 = sqrt(2*KM*VSAT)*K1 in Q.20; follows km (the listing's A does) */
+    uint32_t n;      /* samples taken (listing N) */
+    bool sw;         /* adaptation finished (listing SW) */
 } servo_t;
 
 /* What one tick computed, for telemetry. */

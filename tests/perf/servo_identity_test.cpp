@@ -85,7 +85,7 @@ void ref_servo_drive(servo_t *s, const servo_consts_t *k, q16_t r, servo_out_t *
     if (ue > sq24 * sq24 + sq24) {
         sq24++;
     }
-    const q16_t mag = ref_sat64(ref_rshift_round(k->ak1_q20 * (int64_t)sq24, 28u));
+    const q16_t mag = ref_sat64(ref_rshift_round(s->ak1_q20 * (int64_t)sq24, 28u));
     const q16_t xd = (e < 0) ? -mag : mag; /* mag >= 0 and <= Q16_MAX: negation is safe */
     const q16_t xe = ref_sub_sat(xd, ref_mul_sat(k->k, s->cd));
     const q16_t v = ref_clamp(ref_rshift_round((int64_t)k->k2 * (int64_t)xe, 16u), k->vsat);
@@ -158,7 +158,7 @@ struct Compare {
         }
         const bool same = oa.e == ob.e && oa.xd == ob.xd && oa.v == ob.v && a.c == b.c &&
                           a.cd == b.cd && a.v == b.v && a.xd == b.xd && a.km == b.km &&
-                          a.kmt == b.kmt && a.n == b.n && a.sw == b.sw;
+                          a.kmt == b.kmt && a.ak1_q20 == b.ak1_q20 && a.n == b.n && a.sw == b.sw;
         if (!same && ++failures <= 10) {
             ADD_FAILURE() << g.name << ": r=" << r << " c=" << s0.c << " cd=" << s0.cd
                           << " kmt=" << s0.kmt << " | new E=" << oa.e << " X'=" << oa.xd

@@ -68,6 +68,20 @@ TEST(RunSilClosedLoop, KmAdaptationCompletes) {
     }
 }
 
+// Source: issue 3's calibration of the listing (a double re-implementation, adaptation on): the
+// Y axis' 1.0 step drops to "about 19 ms" (30 ms without). The listing recomputes
+// A = SQRT(2*KM*VSAT) in DERIVATIVE, so the switching curve follows the adapted KM; with A held
+// at the configured KM2 the step took 29.8 ms. Bounds: +-20 % of 19 ms.
+TEST(RunSilClosedLoop, KmAdaptationSpeedsUpTheYStep) {
+    RunOptions o;
+    o.adapt_km = true;
+    const auto r = run_step(1, 1.0, o);
+    ASSERT_TRUE(r.completed) << r.message;
+    std::printf("[ adapt    ] Y 1.0 step with KM adaptation: %.2f ms\n", r.time_s * 1e3);
+    EXPECT_GT(r.time_s, 0.019 * 0.8);
+    EXPECT_LT(r.time_s, 0.019 * 1.2);
+}
+
 namespace {
 RunSpec circle_spec(Method m, Excitation e) {
     RunArgs a;
