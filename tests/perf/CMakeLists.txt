@@ -20,3 +20,7 @@ target_link_options(pfr_perf_core_ubsan PUBLIC ${PFR_PERF_UBSAN})
 pfr_gtest(perf_servo_identity_test SOURCES servo_identity_test.cpp LIBS pfr_perf_core_ubsan)
 pfr_gtest(perf_plant_lti_test SOURCES plant_lti_test.cpp LIBS pfr_plant)
 pfr_gtest(perf_sil_direct_test SOURCES sil_direct_test.cpp LIBS pfr_run)
+pfr_gtest(perf_fixq_identity_test SOURCES fixq_identity_test.cpp LIBS pfr_plant)
+# float-cast-overflow: the truncating cast in from_double must only see in-range values.
+target_compile_options(perf_fixq_identity_test PRIVATE ${PFR_PERF_UBSAN} -fsanitize=float-cast-overflow)
+target_link_options(perf_fixq_identity_test PRIVATE ${PFR_PERF_UBSAN} -fsanitize=float-cast-overflow)

@@ -8,7 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "pfr/common/fixq.hpp"
+#include "pfr/plant/cartesian.hpp"
+#include "pfr/plant/sensors.hpp"
 #include "pfr/run/args.hpp"
+#include "pfr/run/command_hash.hpp"
 #include "pfr/run/sil.hpp"
 
 extern "C" {
@@ -32,6 +36,80 @@ double sil_rtf(int reps, uint64_t *ticks) {
     }
     std::sort(rtf.begin(), rtf.end());
     return rtf[rtf.size() / 2];
+}
+
+// The floor of the SIL design: the circle with only what every tick must do — sensors read
+// (six double -> q16), ctl_tick, plant step — and the command hash; no app layer, session,
+// streamer or trace. Waypoints go into the FIFO directly whenever it has room. The hash equals
+// the full SIL's when the loops do the same work (printed beside it).
+struct CoreResult {
+    double rtf = 0;
+    uint64_t ticks = 0;
+    uint64_t hash = 0;
+};
+CoreResult sil_core(int reps) {
+    pfr::run::RunArgs a;
+    a.path = "circle";
+    const auto spec = pfr::run::make_spec(a);
+    const double ro = spec.options.ro;
+    std::vector<std::array<q16_t, 3>> wps;
+    for (const auto &w : spec.waypoints_in) {
+        wps.push_back({pfr::fixq::from_double(w[0] / ro), pfr::fixq::from_double(w[1] / ro),
+                       pfr::fixq::from_double(w[2] / ro)});
+    }
+    const pfr::plant::CartesianModel model(spec.plant);
+    ctl_config_t cfg;
+    ctl_config_default(&cfg);
+    std::vector<double> rtf;
+    CoreResult res;
+    for (int rep = 0; rep < reps; rep++) {
+        pfr::plant::CartesianState st;
+        for (int j = 0; j < 3; j++) {
+            st.theta[j] = spec.options.start_in[static_cast<size_t>(j)] / ro;
+        }
+        static ctl_t c;
+        ctl_input_t in{};
+        ctl_output_t out{};
+        auto sn = pfr::plant::read(model, st);
+        ctl_init(&c, &cfg, sn.encoder_rad.data());
+        size_t next = 0;
+        while (next < wps.size() && ctl_fifo_free(&c) > 0) {
+            ctl_push_waypoint(&c, wps[next++].data());
+        }
+        ctl_start(&c);
+        uint64_t hash = pfr::run::kCommandHashInit;
+        uint64_t ticks = 0;
+        Eigen::Vector3d v;
+        const auto t0 = Clock::now();
+        while (c.seq.state == SEQ_RUNNING && ticks < 10000000u) {
+            for (int j = 0; j < 3; j++) {
+                in.pos[j] = sn.encoder_rad[static_cast<size_t>(j)];
+                in.vel[j] = sn.tach_rad_s[static_cast<size_t>(j)];
+            }
+            ctl_tick(&c, &in, &out);
+            hash = pfr::run::command_hash_add(hash, out.volt);
+            for (int j = 0; j < 3; j++) {
+                v[j] = pfr::fixq::to_double(out.volt[j]);
+            }
+            pfr::plant::step(model, st, v, spec.options.tick_s,
+                             static_cast<double>(ticks) * spec.options.tick_s);
+            sn = pfr::plant::read(model, st);
+            ticks++;
+            while (next < wps.size() && ctl_fifo_free(&c) > 0) {
+                ctl_push_waypoint(&c, wps[next++].data());
+            }
+            if (next == wps.size()) {
+                ctl_end_of_path(&c);
+            }
+        }
+        const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
+        rtf.push_back(static_cast<double>(ticks) * spec.options.tick_s / dt);
+        res.ticks = ticks;
+        res.hash = hash;
+    }
+    std::sort(rtf.begin(), rtf.end());
+    res.rtf = rtf[rtf.size() / 2];
+    return res;
 }
 
 // ns per 3-joint ctl_tick: the controller against a trivial integer plant, moving between two
@@ -77,7 +155,10 @@ int main(int argc, char **argv) {
             std::printf(
                 "Usage: pfr-bench-sil [--sil-reps N] [--ctl-ticks N]\n"
                 "Prints JSON: sil_real_time_factor (circle, 50 us tick, no log; median of N "
-                "runs, default 5), sil_ns_per_tick, ctl_tick_ns (3 joints; N ticks, default "
+                "runs, default 5), sil_ns_per_tick, sil_core_real_time_factor (the same circle "
+                "with only "
+                "sensors, ctl_tick, plant step and hash per tick: the design's floor), "
+                "ctl_tick_ns (3 joints; N ticks, default "
                 "2000000). N = 0 skips that part.\n");
             return argc == 2 &&
                            (std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0)
@@ -92,6 +173,11 @@ int main(int argc, char **argv) {
         j["sil_real_time_factor"] = rtf;
         j["sil_ns_per_tick"] = 50e-6 / rtf * 1e9;
         j["sil_ticks"] = ticks;
+        const CoreResult core = sil_core(sil_reps);
+        j["sil_core_real_time_factor"] = core.rtf;
+        j["sil_core_ns_per_tick"] = 50e-6 / core.rtf * 1e9;
+        j["sil_core_ticks"] = core.ticks;
+        j["sil_core_hash"] = core.hash;
     }
     if (ctl_ticks > 0) {
         j["ctl_tick_ns"] = ctl_tick_ns(ctl_ticks);
