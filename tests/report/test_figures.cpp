@@ -321,3 +321,61 @@ TEST(ReportRenderAll, UnwritableTargetsGiveAClearErrorAndNoPartialFiles) {
     EXPECT_THROW(write_file_atomic((dir.path() / "no" / "such" / "dir.txt").string(), "x"),
                  ReportError);
 }
+
+namespace {
+// A hand-made trace: 2000 ticks of 50 us; joint voltages alternate +150/-150 with a duty of 3/4
+// (mean +75 V) on X, 1/2 (mean 0) on Y and 1/4 (mean -75 V) on Z; one advance with a large error
+// at t = 0.06 s and small ones elsewhere.
+Trace duty_trace() {
+    Trace t;
+    t.name = "duty";
+    t.tick_s = 50e-6;
+    for (int i = 0; i < 2000; ++i) {
+        pfr::run::TraceSample s;
+        s.tick = static_cast<uint64_t>(i);
+        s.t = i * 50e-6;
+        const int ph = i % 4;
+        s.volt = {ph < 3 ? 150.0 : -150.0, ph < 2 ? 150.0 : -150.0, ph < 1 ? 150.0 : -150.0};
+        s.current_a = {s.volt[0] / 0.91, s.volt[1] / 0.91, s.volt[2] / 0.91};
+        t.samples.push_back(s);
+    }
+    for (int k = 1; k < 10; ++k) {
+        pfr::run::Advance a;
+        a.index = static_cast<uint32_t>(k - 1);
+        a.t = k * 0.01;
+        a.waypoint_in = {0.1 * k, 0, 0};
+        a.tip_in = {0.1 * k + (k == 6 ? 0.003 : 0.0004), 0, 0};
+        t.advances.push_back(a);
+        t.waypoints_in.push_back(a.waypoint_in);
+    }
+    return t;
+}
+} // namespace
+
+TEST(ReportFigures, DriveShowsMeansAndAZoomAtTheLargestError) {
+    // GIVEN a bang-bang drive with known duty cycles and the largest error at t = 0.06 s
+    Figure fig = drive_figure(duty_trace());
+    // THEN rows 1-2 carry the 20 ms means: +75 / 0 / -75 V away from the ends, to within one
+    //      sample's share of the window (300 V / ~400 samples) ...
+    const double want_v[3] = {75.0, 0.0, -75.0};
+    for (size_t a = 0; a < 3; ++a) {
+        const Series &mean = fig.axes(a).series().at(0);
+        ASSERT_EQ(mean.y.size(), 2000u);
+        for (size_t i = 400; i < 1600; ++i) {
+            ASSERT_NEAR(mean.y[i], want_v[a], 0.76) << "joint " << a << " sample " << i;
+        }
+        const Series &cur = fig.axes(3 + a).series().at(0);
+        EXPECT_NEAR(cur.y[1000], want_v[a] / 0.91, 0.76 / 0.91);
+        // ... and row 3 the per-tick voltage over 3 ms centred on the worst advance
+        const Series &zoom = fig.axes(6 + a).series().at(0);
+        ASSERT_FALSE(zoom.x.empty());
+        EXPECT_GE(zoom.x.front(), 0.06 - 1.5e-3 - 1e-12);
+        EXPECT_LE(zoom.x.back(), 0.06 + 1.5e-3 + 1e-12);
+        EXPECT_GE(zoom.x.size(), 59u); // the ticks within +-1.5 ms of 0.06 s
+        EXPECT_LE(zoom.x.size(), 61u);
+        for (double v : zoom.y) {
+            EXPECT_EQ(std::fabs(v), 150.0);
+        }
+    }
+    EXPECT_NO_THROW(fig.render());
+}

@@ -17,4 +17,12 @@ done
 grep -q '"outcome": "done"' "$out/summary.json" || { echo "report_ci: run not done" >&2; exit 1; }
 grep -q '"every_waypoint_once_in_order": true' "$out/summary.json" ||
   { echo "report_ci: waypoints not each once in order" >&2; exit 1; }
+# The report again from the log alone, naming the run directory for its run.lcmlog.
+"$pfr" report "$out" --out "$out/from-log"
+for f in index.html drive.png path_error.png; do
+  if [ ! -s "$out/from-log/$f" ]; then
+    echo "report_ci: pfr report DIR did not write $f" >&2
+    exit 1
+  fi
+done
 echo "report_ci: report in $out"

@@ -20,11 +20,17 @@ struct Args {
 const bool registered = pfr::cli::add_command("report", [](CLI::App &app) {
     auto a = std::make_shared<Args>();
     auto *sub = app.add_subcommand(
-        "report", "Render a run's report (PNG figures, CSV of the plotted series, index.html, "
-                  "summary.json) from its LCM log");
-    sub->add_option("LOG", a->log, "run.lcmlog of a pfr run")->required();
+        "report", "Render a run's report (PNG figures, CSV of the plotted series, index.html "
+                  "with the run's summary) from its LCM log");
+    sub->add_option("LOG", a->log, "run.lcmlog of a pfr run, or the run's directory")->required();
     sub->add_option("--out", a->out, "output directory (default: the log's directory)");
     return [a] {
+        {
+            std::error_code ec; // a run directory stands for its run.lcmlog
+            if (std::filesystem::is_directory(a->log, ec)) {
+                a->log = (std::filesystem::path(a->log) / "run.lcmlog").string();
+            }
+        }
         pfr::run::LogContents log;
         try {
             log = pfr::run::read_log(a->log);

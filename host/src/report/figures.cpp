@@ -504,16 +504,96 @@ Figure view3d_figure(const Trace &t, const Options &o) {
     return fig;
 }
 
+namespace {
+// Mean of y over the samples whose time lies within +-w/2 of each sample's (prefix sums, two
+// pointers): the bang-bang drive's effective value, which the raw trace hides in a solid band.
+std::vector<double> running_mean(const std::vector<double> &ts, const std::vector<double> &y,
+                                 double w) {
+    const size_t n = std::min(ts.size(), y.size());
+    std::vector<double> pre(n + 1, 0.0);
+    for (size_t i = 0; i < n; ++i) {
+        pre[i + 1] = pre[i] + (std::isfinite(y[i]) ? y[i] : 0.0);
+    }
+    std::vector<double> out(n, NAN);
+    size_t lo = 0;
+    size_t hi = 0;
+    for (size_t i = 0; i < n; ++i) {
+        while (lo < i && ts[lo] < ts[i] - w / 2) {
+            ++lo;
+        }
+        hi = std::max(hi, i);
+        while (hi + 1 < n && ts[hi + 1] <= ts[i] + w / 2) {
+            ++hi;
+        }
+        out[i] = (pre[hi + 1] - pre[lo]) / static_cast<double>(hi + 1 - lo);
+    }
+    return out;
+}
+
+// The time of the advance with the largest path error (the figure's zoom), else mid-run.
+double zoom_centre(const Trace &t) {
+    double best = -1.0;
+    double at = NAN;
+    for (const auto &a : t.advances) {
+        const double e = std::hypot(a.waypoint_in[0] - a.tip_in[0], a.waypoint_in[1] - a.tip_in[1],
+                                    a.waypoint_in[2] - a.tip_in[2]);
+        if (std::isfinite(e) && e > best) {
+            best = e;
+            at = a.t;
+        }
+    }
+    double lo = 0.0;
+    double hi = 0.0;
+    if (!std::isfinite(at) && time_span(t, lo, hi)) {
+        at = (lo + hi) / 2;
+    }
+    return at;
+}
+} // namespace
+
+// The drive is bang-bang at +-VSAT nearly every tick, so the raw voltage and current over a whole
+// run are solid bands. Rows: voltage and current as their means over 20 ms (the effective drive,
+// each on its own scale), then the voltage tick by tick over 3 ms around the largest path error,
+// where the switching shows. The note gives the peak |current|.
 Figure drive_figure(const Trace &t, const Options &o) {
+    constexpr double kMeanWindowS = 20e-3;
+    constexpr double kZoomS = 3e-3;
     Figure fig(o.width, o.height);
     fig.set_title(run_title(t, o) + ": drive voltage and armature current");
-    fig.set_grid(2, 3);
+    fig.set_grid(3, 3);
     const std::vector<double> ts = times(t);
-    for (int row = 0; row < 2; ++row) {
+    const double zc = zoom_centre(t);
+    std::array<double, 3> peak_i{0, 0, 0};
+    for (int row = 0; row < 3; ++row) {
+        auto cols = xyz(t, row == 1 ? &run::TraceSample::current_a : &run::TraceSample::volt);
+        if (row == 1) {
+            for (size_t a = 0; a < 3; ++a) {
+                for (double v : cols[a]) {
+                    if (std::isfinite(v)) {
+                        peak_i[a] = std::max(peak_i[a], std::fabs(v));
+                    }
+                }
+            }
+        }
+        std::array<std::vector<double>, 3> ys;
+        std::array<std::vector<double>, 3> xs;
+        for (size_t a = 0; a < 3; ++a) {
+            if (row < 2) {
+                xs[a] = ts;
+                ys[a] = running_mean(ts, cols[a], kMeanWindowS);
+            } else {
+                for (size_t i = 0; i < ts.size() && i < cols[a].size(); ++i) {
+                    if (std::fabs(ts[i] - zc) <= kZoomS / 2) {
+                        xs[a].push_back(ts[i]);
+                        ys[a].push_back(cols[a][i]);
+                    }
+                }
+            }
+        }
+        // One y range per row, so the joints compare at a glance.
         double lo = INFINITY;
         double hi = -INFINITY;
-        auto cols = xyz(t, row == 0 ? &run::TraceSample::volt : &run::TraceSample::current_a);
-        for (const auto &c : cols) {
+        for (const auto &c : ys) {
             for (double v : c) {
                 if (std::isfinite(v)) {
                     lo = std::min(lo, v);
@@ -521,28 +601,50 @@ Figure drive_figure(const Trace &t, const Options &o) {
                 }
             }
         }
-        const Range r = lo <= hi ? padded_range(lo, hi, 0.05, row == 0 ? 0.1 : 0.01) : Range{};
+        const Range r = lo <= hi ? padded_range(lo, hi, 0.05, row == 1 ? 0.01 : 0.1) : Range{};
         for (size_t a = 0; a < 3; ++a) {
             Axes &ax = fig.add_axes(row, static_cast<int>(a));
-            ax.set_name(std::string(kAxisName[a]) +
-                        (row == 0 ? " joint voltage" : " joint current"));
-            ax.plot(ts, std::move(cols[a]), line(axis_color(a), 2.0),
-                    std::string(kAxisName[a]) + (row == 0 ? " voltage" : " current"));
+            const std::string joint = std::string(kAxisName[a]) + " joint";
+            if (row < 2) {
+                const std::string what = row == 0 ? "voltage" : "current";
+                ax.set_name(joint + " " + what + ", mean over 20 ms");
+                ax.plot(std::move(xs[a]), std::move(ys[a]), line(axis_color(a), 2.5),
+                        std::string(kAxisName[a]) + " " + what + ", mean over 20 ms");
+                ax.hline(0.0, line(okabe_ito::black, 1.0, Dash::dashed));
+                share_time_axis(ax, t);
+                if (row == 0) {
+                    ax.set_x_tick_labels(false);
+                } else {
+                    ax.set_xlabel("time (s)");
+                }
+            } else {
+                ax.set_name(joint + " voltage per tick, zoom");
+                Style st = line(axis_color(a), 1.5);
+                st.marker = Marker::circle;
+                st.marker_size = 5.0;
+                ax.plot(std::move(xs[a]), std::move(ys[a]), st,
+                        std::string(kAxisName[a]) + " voltage per tick");
+                if (std::isfinite(zc)) {
+                    ax.set_xlim(zc - kZoomS / 2, zc + kZoomS / 2);
+                }
+                ax.set_xpad(0.0);
+                ax.set_xlabel("time (s), zoom");
+            }
             ax.set_legend(LegendLoc::none);
             if (lo <= hi) {
                 ax.set_ylim(r.lo, r.hi);
             }
-            share_time_axis(ax, t);
-            ax.set_xlabel("time (s)");
             if (row == 0) {
-                ax.set_title(std::string(kAxisName[a]) + " joint");
-                ax.set_x_tick_labels(false);
+                ax.set_title(joint);
             }
             if (a == 0) {
-                ax.set_ylabel(row == 0 ? "voltage (V)" : "current (A)");
+                ax.set_ylabel(row == 0 ? "mean V" : row == 1 ? "mean A" : "V per tick");
             }
         }
     }
+    fig.set_note("means over 20 ms; zoom: 3 ms at the largest path error, t = " + num(zc, 4) +
+                 " s; peak |I| " + num(peak_i[0], 3) + " / " + num(peak_i[1], 3) + " / " +
+                 num(peak_i[2], 3) + " A");
     return fig;
 }
 
