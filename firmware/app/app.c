@@ -87,15 +87,18 @@ void app_on_chunk(app_t *a, const pfr_waypoint_chunk_t *m, pfr_mcu_status_t *sta
     } else if ((uint32_t)m->num_points > ctl_fifo_free(&a->ctl)) {
         a->rx_stale++; /* no room (a retransmit raced the drain): not acked, comes again */
     } else {
-        for (int i = 0; i < m->num_points; i++) {
-            if (ctl_push_waypoint(&a->ctl, m->points[i]) != SEQ_OK) {
-                break; /* the controller faulted and says why */
+        int n = 0;
+        while (n < m->num_points && ctl_push_waypoint(&a->ctl, m->points[n]) == SEQ_OK) {
+            n++;
+        }
+        if (n == m->num_points) {
+            if (m->end_of_path) {
+                ctl_end_of_path(&a->ctl);
             }
+            a->chunk_ack = m->seq; /* acked only when every point is in the FIFO */
+        } else {
+            a->rx_rejected++; /* the controller refused a point and faulted; it says why */
         }
-        if (m->end_of_path) {
-            ctl_end_of_path(&a->ctl);
-        }
-        a->chunk_ack = m->seq;
     }
     app_status(a, 0, status);
 }

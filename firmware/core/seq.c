@@ -39,18 +39,33 @@ void seq_init(seq_t *s, const ctl_config_t *cfg, const q16_t *initial) {
     }
 }
 
+/* An EXTERNAL fault (watchdog, STOP) is a pause: seq_resume continues from it, so the FIFO keeps
+ * taking waypoints meanwhile (the host may have sent them before it saw the stop). */
+static bool paused(const seq_t *s) {
+    return s->state == SEQ_FAULT && s->fault == SEQ_FAULT_EXTERNAL;
+}
+
+/* A fault that ends the run, also during a pause (which seq_resume would otherwise clear). */
+static void fault_final(seq_t *s, seq_fault_t why) {
+    if (paused(s)) {
+        s->fault = why;
+    } else {
+        seq_set_fault(s, why);
+    }
+}
+
 seq_status_t seq_push(seq_t *s, const q16_t *wp) {
-    if (s->state == SEQ_FAULT || s->state == SEQ_DONE || s->end_of_path) {
+    if ((s->state == SEQ_FAULT && !paused(s)) || s->state == SEQ_DONE || s->end_of_path) {
         return SEQ_ERR_STATE;
     }
     if (s->count >= SEQ_FIFO_LEN) {
         /* The host broke flow control: the waypoint would be lost, so the run cannot go on. */
-        seq_set_fault(s, SEQ_FAULT_FIFO_OVERFLOW);
+        fault_final(s, SEQ_FAULT_FIFO_OVERFLOW);
         return SEQ_ERR_FULL;
     }
     for (uint32_t j = 0; j < s->num_joints; j++) {
         if (wp[j] > s->pos_limit || wp[j] < -s->pos_limit) {
-            seq_set_fault(s, SEQ_FAULT_WAYPOINT_RANGE);
+            fault_final(s, SEQ_FAULT_WAYPOINT_RANGE);
             return SEQ_ERR_RANGE;
         }
     }

@@ -71,6 +71,9 @@ typedef struct {
 } seq_events_t;
 
 void seq_init(seq_t *s, const ctl_config_t *cfg, const q16_t *initial);
+/* Queues a waypoint. Refused (SEQ_ERR_STATE) after end of path, when DONE, or in a final fault;
+ * accepted while an EXTERNAL fault pauses the run. A full FIFO or a waypoint beyond pos_limit is
+ * a final fault (FIFO_OVERFLOW, WAYPOINT_RANGE), also during a pause. */
 seq_status_t seq_push(seq_t *s, const q16_t *wp);
 void seq_end_of_path(seq_t *s);
 uint32_t seq_free(const seq_t *s);

@@ -550,6 +550,51 @@ TEST(FwSeq, PushIntoFullFifoFaults) {
     EXPECT_EQ(q.push(Wp{1, 1, 1}), SEQ_ERR_STATE);
 }
 
+TEST(FwSeq, APauseKeepsTakingWaypointsAndResumeRunsThemInOrder) {
+    // GIVEN a running sequencer on waypoint 0, then paused by an EXTERNAL fault (watchdog, STOP)
+    Seq q(make_cfg(SEQ_METHOD_POSITION, SEQ_EXC_STEP));
+    ASSERT_EQ(q.push(Wp{10, 10, 10}), SEQ_OK);
+    seq_start(&q.s);
+    q.step_far();
+    seq_set_fault(&q.s, SEQ_FAULT_EXTERNAL);
+    // WHEN three more arrive during the pause THEN they are queued
+    for (int i = 1; i <= 3; i++) {
+        EXPECT_EQ(q.push(Wp{10 * (i + 1), 0, 0}), SEQ_OK) << i;
+    }
+    EXPECT_EQ(q.s.pushed, 4u);
+    // WHEN the run resumes THEN waypoints 0..3 complete once each, in order
+    ASSERT_TRUE(seq_resume(&q.s));
+    std::vector<uint32_t> done;
+    for (int i = 0; i < 10; i++) {
+        q.step_near();
+        for (uint32_t k = 0; k < q.ev.done_count; k++) {
+            done.push_back(q.ev.done_first + k);
+        }
+    }
+    EXPECT_EQ(done, (std::vector<uint32_t>{0, 1, 2, 3}));
+}
+
+TEST(FwSeq, OverflowOrRangeDuringAPauseIsFinal) {
+    for (bool overflow : {true, false}) {
+        // GIVEN a paused sequencer (EXTERNAL fault), full when testing overflow
+        Seq q(make_cfg(SEQ_METHOD_POSITION, SEQ_EXC_STEP));
+        seq_set_fault(&q.s, SEQ_FAULT_EXTERNAL);
+        if (overflow) {
+            for (int i = 0; i < SEQ_FIFO_LEN; i++) {
+                ASSERT_EQ(q.push(Wp{i, i, i}), SEQ_OK) << i;
+            }
+        }
+        // WHEN one more, or one beyond pos_limit, is pushed
+        const seq_status_t st = q.push(overflow ? Wp{1, 1, 1} : Wp{0, Q16_MAX, 0});
+        // THEN it is refused with the final fault, which resume does not clear
+        EXPECT_EQ(st, overflow ? SEQ_ERR_FULL : SEQ_ERR_RANGE);
+        EXPECT_EQ(q.s.fault, overflow ? SEQ_FAULT_FIFO_OVERFLOW : SEQ_FAULT_WAYPOINT_RANGE);
+        EXPECT_FALSE(seq_resume(&q.s));
+        EXPECT_EQ(q.s.state, SEQ_FAULT);
+        EXPECT_EQ(q.push(Wp{1, 1, 1}), SEQ_ERR_STATE);
+    }
+}
+
 TEST(FwSeq, WaypointOutOfRangeFaults) {
     const ctl_config_t cfg = make_cfg(SEQ_METHOD_POSITION, SEQ_EXC_STEP);
     const q16_t lim = cfg.pos_limit;

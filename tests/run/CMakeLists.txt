@@ -13,3 +13,5 @@ target_compile_definitions(test_run_hil PRIVATE
   PFR_BIN="$<TARGET_FILE:pfr>" PFR_MCU_BIN="$<TARGET_FILE:pfr-mcu>"
   PFR_PLANT_BIN="$<TARGET_FILE:pfr-plant>" PFR_INJECT_BIN="$<TARGET_FILE:pfr-test-inject>")
 add_dependencies(test_run_hil pfr pfr-mcu pfr-plant pfr-test-inject)
+
+pfr_gtest(test_run_app SOURCES test_app.cpp LIBS pfr_run)

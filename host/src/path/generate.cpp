@@ -207,6 +207,11 @@ class Generator {
         if (p.max_points < 1) {
             throw PathError(p.file, 0, "max_points", "must be at least 1");
         }
+        if (p.max_points > kMaxPointsLimit) {
+            throw PathError(p.file, 0, "max_points",
+                            "must be at most " + std::to_string(kMaxPointsLimit) + ", not " +
+                                std::to_string(p.max_points) + "; raise the maximum step instead");
+        }
         if (p.scale) {
             check_positive(p.scale->factor, p.file, 0, "scale.factor", "the scale factor");
             if (!(std::isfinite(p.scale->reference) && p.scale->reference >= 0.0)) {
@@ -258,6 +263,7 @@ class Generator {
     Raw run(double divisor) {
         Raw raw;
         cur_ = spec_.start.value_or(spec_.home);
+        steps_ = 0;
         for (Prepared &pr : prep_) {
             SegmentResult r;
             r.kind = pr.spec->kind;
@@ -328,14 +334,30 @@ class Generator {
         pr.curve_start = pr.curve->at(u0);
     }
 
+    // The max_points error. Every loop counts the steps it takes (steps_), emitted or dropped as
+    // repeats, so a curve that does not move with keep_repeats = false, or a tiny dt, still ends.
+    [[noreturn]] void cap_error(const Raw &raw, const Prepared &pr) const {
+        const std::string cap = "more than max_points = " + std::to_string(spec_.max_points);
+        const std::size_t dropped = steps_ - raw.pts.size();
+        if (dropped == 0) {
+            throw PathError(spec_.file, pr.spec->lines.segment, seg_key(pr.index),
+                            cap + " waypoints; raise max_points or the maximum step");
+        }
+        throw PathError(spec_.file, pr.spec->lines.segment, seg_key(pr.index),
+                        cap + " steps (" + std::to_string(raw.pts.size()) + " waypoints and " +
+                            std::to_string(dropped) +
+                            " repeats of the tip dropped by keep_repeats = false: the curve "
+                            "barely moves per step); raise dt (parametric) or the maximum step, "
+                            "shorten the segment's range, or raise max_points");
+    }
+
     void emit(Raw &raw, const Prepared &pr, const Vec3 &p, double u) {
+        if (steps_ >= spec_.max_points) {
+            cap_error(raw, pr);
+        }
+        ++steps_;
         if (!pr.keep && p == cur_) {
             return;
-        }
-        if (raw.pts.size() >= spec_.max_points) {
-            throw PathError(spec_.file, pr.spec->lines.segment, seg_key(pr.index),
-                            "more than max_points = " + std::to_string(spec_.max_points) +
-                                " waypoints; raise max_points or the maximum step");
         }
         raw.pts.push_back(p);
         raw.par.push_back(u);
@@ -358,10 +380,8 @@ class Generator {
             return;
         }
         const double steps = std::ceil((1.0 / f) * (1.0 - 1e-12));
-        if (steps > static_cast<double>(spec_.max_points - raw.pts.size())) {
-            throw PathError(spec_.file, pr.spec->lines.segment, seg_key(pr.index),
-                            "more than max_points = " + std::to_string(spec_.max_points) +
-                                " waypoints; raise max_points or the maximum step");
+        if (steps > static_cast<double>(spec_.max_points - steps_)) {
+            cap_error(raw, pr);
         }
         const auto n = static_cast<std::size_t>(steps);
         for (std::size_t k = 1; k < n; ++k) {
@@ -450,6 +470,8 @@ class Generator {
     const PathSpec &spec_;
     std::vector<Prepared> prep_;
     Vec3 cur_ = Vec3::Zero();
+    std::size_t steps_ =
+        0; // steps taken by this run (waypoints and dropped repeats), <= max_points
 };
 
 } // namespace

@@ -391,6 +391,11 @@ PathSpec parse_spec(const std::string &toml_text, const std::string &file) {
         if (!v->is_integer() || !n || *n < 1) {
             r.fail(line_of(*v), "max_points", "must be a positive integer");
         }
+        if (*n > static_cast<int64_t>(kMaxPointsLimit)) {
+            r.fail(line_of(*v), "max_points",
+                   "must be at most " + std::to_string(kMaxPointsLimit) + ", not " +
+                       std::to_string(*n) + "; raise the maximum step instead");
+        }
         spec.max_points = static_cast<std::size_t>(*n);
     }
     if (const toml::node *v = root.get("workspace")) {

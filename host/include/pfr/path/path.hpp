@@ -108,6 +108,10 @@ struct Scale {
     double reference = 1.0; // the listing's MAX argument, >= 0
 };
 
+// Largest allowed PathSpec::max_points: bounds memory and time, and keeps waypoint indices in
+// int32 downstream.
+inline constexpr std::size_t kMaxPointsLimit = 10000000;
+
 struct PathSpec {
     std::string name;        // shipped name or file stem
     std::string description; // one line
@@ -120,7 +124,10 @@ struct PathSpec {
     double slow = 1.0;                   // ACC for curve segments (see SegmentSpec::slow)
     double dt = 0.1;                     // DELT for parametric segments (Figure 6.9)
     bool keep_repeats = true;            // the thesis inserts repeats; the sequencer skips them
-    std::size_t max_points = 1000000;    // generating more waypoints is an error
+    // Cap on the steps a path takes: its waypoints plus the repeats keep_repeats = false drops
+    // (a curve that stays still still takes steps); taking more is an error. At most
+    // kMaxPointsLimit.
+    std::size_t max_points = 1000000;
 
     Vec3 workspace = Vec3::Ones(); // upper corner of the reachable box [0, W], inches
     std::optional<Scale> scale;    // CARSC (applied after generation; step limits still hold)
