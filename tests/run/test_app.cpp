@@ -70,12 +70,20 @@ pfr::waypoint_chunk_t chunk(const Session &s, int32_t seq, int32_t first, int n)
     return c;
 }
 
-TEST(AppPause, ChunksDuringAWatchdogPauseAreKeptAndLaterOnesAccepted) {
-    RunArgs a;
-    a.path = "circle";
-    const auto spec = make_spec(a);
-    Session s(spec);
+// A configured app and the session (circle) whose messages it gets.
+class AppPause : public ::testing::Test {
+  protected:
+    static RunSpec circle() {
+        RunArgs a;
+        a.path = "circle";
+        return make_spec(a);
+    }
+    RunSpec spec = circle();
+    Session s{spec};
     App app;
+};
+
+TEST_F(AppPause, ChunksDuringAWatchdogPauseAreKeptAndLaterOnesAccepted) {
     // GIVEN a configured, started MCU with chunk 0 (16 points) queued and one tick run
     ASSERT_TRUE(app.send(HAL_CH_CONFIG, s.config_message()).configured);
     auto st = app.send(HAL_CH_WAYPOINTS, chunk(s, 0, 0, 16));
@@ -105,12 +113,7 @@ TEST(AppPause, ChunksDuringAWatchdogPauseAreKeptAndLaterOnesAccepted) {
     EXPECT_EQ(app.raw().ctl.seq.pushed, 48u);
 }
 
-TEST(AppPause, AChunkBeyondTheLimitDuringAPauseEndsTheRunAndIsNotAcked) {
-    RunArgs a;
-    a.path = "circle";
-    const auto spec = make_spec(a);
-    Session s(spec);
-    App app;
+TEST_F(AppPause, AChunkBeyondTheLimitDuringAPauseEndsTheRunAndIsNotAcked) {
     // GIVEN a started MCU paused by STOP
     ASSERT_TRUE(app.send(HAL_CH_CONFIG, s.config_message()).configured);
     (void)app.send(HAL_CH_CONTROL, s.control_message(pfr::mcu_control_t::OP_START));
