@@ -279,6 +279,40 @@ TEST(PathCurve, JumpIsAnErrorNotAHang) {
     }
 }
 
+// GIVEN a curve that stays still with keep_repeats = false WHEN generated THEN its steps (dropped
+// repeats) count against max_points like waypoints do, in curves and in the lines after them, so
+// such a path ends with a PathError instead of running span / dt steps.
+TEST(PathCurve, DroppedRepeatsCountAgainstMaxPoints) {
+    pp::PathSpec spec;
+    spec.start = Vec3(0.5, 0.5, 0.5);
+    spec.keep_repeats = false;
+    spec.dt = 1.0;
+    spec.segments.push_back(parametric_seg(0.0, 1000.0, "0.5", "0.5", "0.5")); // 1000 steps
+    spec.segments.push_back(line_to(Vec3(0.6, 0.5, 0.5)));                     // 1 step
+    spec.max_points = 1001;
+    const pp::Path p = pp::generate(spec);
+    EXPECT_EQ(p.points(), 1u);
+    EXPECT_EQ(p.segments[0].count, 0u);
+    for (const auto &[cap, key] : {std::pair<std::size_t, const char *>{1000, "segment[2]"},
+                                   std::pair<std::size_t, const char *>{500, "segment[1]"}}) {
+        SCOPED_TRACE(cap);
+        spec.max_points = cap;
+        try {
+            (void)pp::generate(spec);
+            ADD_FAILURE() << "expected a PathError";
+        } catch (const pp::PathError &e) {
+            EXPECT_EQ(e.key(), key);
+            EXPECT_NE(e.message().find("more than max_points = " + std::to_string(cap) +
+                                       " steps (0 waypoints and"),
+                      std::string::npos)
+                << e.what();
+        }
+    }
+    // The cap itself is limited (memory, int32 waypoint indices downstream).
+    spec.max_points = pp::kMaxPointsLimit + 1;
+    EXPECT_THROW((void)pp::generate(spec), pp::PathError);
+}
+
 // HSTAR/FSTAR/FHOME: the limiting axis takes full steps, the others proportionally, the last
 // point is the target.
 TEST(PathLine, StepsAndProportions) {

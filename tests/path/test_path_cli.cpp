@@ -127,6 +127,18 @@ TEST(PathCli, ScaleAndLimitOptions) {
     EXPECT_EQ(r.status, 2);
 }
 
+// --max-points is held to the same 10^7 limit as the file's max_points.
+TEST(PathCli, MaxPointsOptionLimited) {
+    CliRun r = pfr("path circle --max-points 10000001");
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.err.find("max_points: must be at most 10000000, not 10000001"), std::string::npos)
+        << r.err;
+    r = pfr("path circle --max-points 503");
+    EXPECT_EQ(r.status, 0) << r.err;
+    r = pfr("path circle --max-points 502");
+    EXPECT_EQ(r.status, 2);
+}
+
 TEST(PathCli, MissingOrUnknownPath) {
     CliRun r = pfr("path");
     EXPECT_EQ(r.status, 2);
