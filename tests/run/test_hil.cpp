@@ -621,6 +621,10 @@ TEST(RunHilBadOptions, ExitTwoWithClearMessage) {
         std::string names;
     };
     const std::string o = tmp / "out";
+    // A path whose last waypoint (60 in) is beyond the MCU's position limit (50.27 in).
+    const std::string far = tmp / "far.toml";
+    std::ofstream(far) << "workspace = [1000, 1000, 1000]\nmax_step = 10\n[[segment]]\n"
+                          "kind = \"line\"\nto = [60, 0, 0]\n";
     const std::vector<Bad> cases = {
         {kPfr, {"run", "linear-1", "--method", "foo", "--out", o + "1"}, "--method"},
         {kPfr, {"run", "nosuchpath", "--out", o + "2"}, "nosuchpath"},
@@ -630,6 +634,14 @@ TEST(RunHilBadOptions, ExitTwoWithClearMessage) {
         {kMcu, {"--watchdog-ms", "0"}, "--watchdog-ms"},
         {kPlant, {"linear-1", "--tick", "0", "--out", o + "5"}, "--tick"},
         {kPlant, {"nosuchpath", "--out", o + "6"}, "nosuchpath"},
+        {kPfr,
+         {"run", "linear-1", "--tick", "1e-3", "--sample-divider", "10000", "--out", o + "7"},
+         "--sample-divider"},
+        {kPfr, {"run", "linear-1", "--max-time", "1e300", "--out", o + "8"}, "--max-time"},
+        {kPfr, {"run", far, "--out", o + "9"}, "position limit"},
+        {kPlant, {far, "--out", o + "10"}, "position limit"},
+        {kPfr, {"run", "linear-1", "--out", "/proc/self/pfr"}, "--out"},
+        {kPfr, {"report", "/proc/self"}, "/proc/self/run.lcmlog"},
     };
     int i = 0;
     for (const auto &c : cases) {
@@ -640,7 +652,7 @@ TEST(RunHilBadOptions, ExitTwoWithClearMessage) {
         EXPECT_NE(msg.find(c.names), std::string::npos) << what << ": stderr: " << msg;
         std::printf("%s -> %s", what.c_str(), msg.c_str());
     }
-    for (int k = 1; k <= 6; k++) {
+    for (int k = 1; k <= 10; k++) {
         EXPECT_FALSE(fs::exists(o + std::to_string(k) + "/summary.json")) << o << k;
     }
 }

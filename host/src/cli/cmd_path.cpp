@@ -162,6 +162,11 @@ static const bool registered = pfr::cli::add_command("path", [](CLI::App &app) {
             throw pfr::cli::BadInput(e.what());
         }
         if (!opt->csv.empty()) {
+            std::error_code ec;
+            if (std::filesystem::is_directory(opt->csv, ec)) {
+                throw pfr::cli::BadInput("--csv: " + opt->csv +
+                                         " is a directory; give a file name");
+            }
             try {
                 pfr::path::write_csv_file(path, opt->csv);
             } catch (const std::exception &e) {

@@ -45,9 +45,10 @@ const bool registered = pfr::cli::add_command("report", [](CLI::App &app) {
             const auto slash = a->log.rfind('/');
             out = slash == std::string::npos ? "." : a->log.substr(0, slash);
         }
-        {
-            std::error_code ec; // an existing directory is fine; a failure shows below
-            std::filesystem::create_directories(out, ec);
+        try {
+            pfr::run::prepare_output_dir(out);
+        } catch (const std::invalid_argument &e) {
+            throw pfr::cli::BadInput(e.what());
         }
         pfr::run::RunMeta meta;
         meta.mode = log.info.mode;

@@ -154,13 +154,10 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         } catch (const std::invalid_argument &e) {
             throw BadInput(e.what());
         }
-        {
-            std::error_code ec; // an existing directory is fine; a failure shows below
-            std::filesystem::create_directories(a->run.out, ec);
-        }
-        struct stat st {};
-        if (stat(a->run.out.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
-            throw BadInput("--out: cannot create directory " + a->run.out);
+        try {
+            pfr::run::prepare_output_dir(a->run.out);
+        } catch (const std::invalid_argument &e) {
+            throw BadInput(e.what());
         }
         const auto meta = a->mode == "sil" ? run_sil(a->run, spec) : run_hil(a->run);
         const auto done = pfr::run::finish_run(a->run.out, meta, !a->no_report);

@@ -30,15 +30,12 @@ int main(int argc, char **argv) {
     try {
         spec = pfr::run::make_spec(a);
         hil = pfr::run::make_hil_options(a);
+        pfr::run::prepare_output_dir(a.out);
     } catch (const std::exception &e) {
         std::cerr << "pfr-plant: " << e.what() << "\n";
         return 2;
     }
     hil.progress = progress;
-    {
-        std::error_code ec; // an existing directory is fine; a failure shows below
-        std::filesystem::create_directories(a.out, ec);
-    }
     try {
         pfr::run::EventLogWriter log(a.out + "/run.lcmlog");
         pfr::run::Session session(spec, hil.retransmit_s);

@@ -3,12 +3,18 @@
 #include "pfr/run/args.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
+#include "pfr/common/fixq.hpp"
 #include "pfr/path/path.hpp"
 #include "pfr/run_info_t.hpp"
 #include "pfr_channels.h"
+
+extern "C" {
+#include "config.h"
+}
 
 namespace pfr::run {
 
@@ -72,6 +78,29 @@ void add_hil_options(CLI::App *app, RunArgs &a) {
         ->check(CLI::Range(0, 0x7FFFFFFF));
 }
 
+namespace {
+// Every waypoint within the MCU's position limit (the firmware would fault at the first beyond
+// it, mid-run): a bad path is bad input, named before anything runs.
+void check_reach(const std::string &path, const std::vector<Vec3> &wps, double ro) {
+    ctl_config_t d;
+    ctl_config_default(&d);
+    for (size_t i = 0; i < wps.size(); i++) {
+        for (int j = 0; j < 3; j++) {
+            const q16_t q = fixq::from_double(wps[i][static_cast<size_t>(j)] / ro);
+            if (q > d.pos_limit || q < -d.pos_limit) {
+                char msg[256];
+                std::snprintf(msg, sizeof msg,
+                              "%s: waypoint %zu (%.6g, %.6g, %.6g in) is beyond the MCU's "
+                              "position limit on %c: |position| <= %.4g in (%.4g rad at RO %g)",
+                              path.c_str(), i, wps[i][0], wps[i][1], wps[i][2], "XYZ"[j],
+                              fixq::to_double(d.pos_limit) * ro, fixq::to_double(d.pos_limit), ro);
+                throw std::invalid_argument(msg);
+            }
+        }
+    }
+}
+} // namespace
+
 RunSpec make_spec(const RunArgs &a) {
     RunSpec spec;
     pfr::path::Path p;
@@ -98,6 +127,7 @@ RunSpec make_spec(const RunArgs &a) {
     o.adapt_km = a.adapt_km;
     o.start_in = {p.start[0], p.start[1], p.start[2]};
     validate(o);
+    check_reach(a.path, spec.waypoints_in, o.ro);
     spec.run_id = a.run_id != 0 ? a.run_id : fresh_run_id();
     return spec;
 }

@@ -25,10 +25,11 @@ EventLogWriter::EventLogWriter(std::string path) : path_(std::move(path)) {
 }
 
 EventLogWriter::~EventLogWriter() {
-    try {
-        close();
-    } catch (...) {
-        // destructor: the .part file stays behind, which says the log is incomplete
+    // Not closed: the run ended early (an exception, a failed write). Keep the .part file, which
+    // says the log is incomplete, and do not rename it to the name of a finished log.
+    if (log_ != nullptr) {
+        lcm_eventlog_destroy(static_cast<lcm_eventlog_t *>(log_));
+        log_ = nullptr;
     }
 }
 

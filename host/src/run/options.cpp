@@ -34,6 +34,9 @@ void validate(const RunOptions &o) {
             "--tick: must be between 1e-6 and 1e-3 s");
     require(o.sample_divider >= 1 && o.sample_divider <= 10000,
             "--sample-divider: must be 1..10000");
+    // The firmware's limit on the resync period T = tick * divider (ctl_init: T <= 1 s).
+    require(std::llround(o.tick_s * 1e9) * o.sample_divider <= 1000000000LL,
+            "--sample-divider: tick x divider (the resync period T) must be at most 1 s");
     require(o.plant_substeps >= 1 && o.plant_substeps <= 1000, "--substeps: must be 1..1000");
     require(std::isfinite(o.tv_s) && ticks_of(o.tv_s, o.tick_s) >= 1 && o.tv_s <= 10.0,
             "--tv: must be at least one tick and at most 10 s");
@@ -45,7 +48,8 @@ void validate(const RunOptions &o) {
     require(std::isfinite(o.ro) && o.ro > 0.0 && o.ro <= 10.0, "RO: must be in (0, 10]");
     require(std::isfinite(o.settle_s) && o.settle_s >= 0.0 && o.settle_s <= 100.0,
             "--settle: must be 0..100 s");
-    require(std::isfinite(o.max_time_s) && o.max_time_s >= 0.0, "--max-time: must be >= 0");
+    require(std::isfinite(o.max_time_s) && o.max_time_s >= 0.0 && o.max_time_s <= 1e5,
+            "--max-time: must be 0..100000 s (0: from the path length)");
     require(o.trace_cap >= 1000, "trace cap: must be >= 1000");
     for (double s : o.start_in) {
         require(std::isfinite(s) && std::fabs(s / o.ro) < 100.0, "start: outside the workspace");

@@ -2,11 +2,16 @@
 // SPDX-License-Identifier: MIT
 #include "pfr/run/outputs.hpp"
 
+#include <cerrno>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <unistd.h>
 
 namespace pfr::run {
 
@@ -58,6 +63,24 @@ nlohmann::json make_summary(const LogContents &log, const RunMeta &meta) {
     j["log_events"] = log.events;
     j["config"] = nlohmann::json::parse(log.info.options_json, nullptr, false);
     return j;
+}
+
+void prepare_output_dir(const std::string &dir, const std::string &option) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (!std::filesystem::is_directory(dir)) {
+        throw std::invalid_argument(option + ": cannot create directory " + dir +
+                                    (ec ? ": " + ec.message() : std::string()));
+    }
+    // Permissions alone do not tell (root, read-only mounts, /proc): try a file.
+    const std::string probe = dir + "/.pfr-write-test." + std::to_string(getpid());
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+    if (fd < 0) {
+        throw std::invalid_argument(option + ": cannot write in " + dir + ": " +
+                                    std::strerror(errno));
+    }
+    ::close(fd);
+    std::remove(probe.c_str());
 }
 
 void write_file_atomic(const std::string &path, const std::string &text) {

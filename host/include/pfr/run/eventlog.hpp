@@ -18,7 +18,7 @@ namespace pfr::run {
 class EventLogWriter {
   public:
     explicit EventLogWriter(std::string path);
-    ~EventLogWriter(); // closes (renaming) if still open
+    ~EventLogWriter(); // if close() was not called: the log stays PATH.part (incomplete)
     EventLogWriter(const EventLogWriter &) = delete;
     EventLogWriter &operator=(const EventLogWriter &) = delete;
 

@@ -20,6 +20,10 @@ struct RunMeta {
 // The summary of a run from its log: the keys of DESIGN.md's summary.json.
 nlohmann::json make_summary(const LogContents &log, const RunMeta &meta);
 
+// Creates DIR (and its parents) if missing and checks a file can be written in it; throws
+// std::invalid_argument "OPTION: cannot ... DIR: reason" (bad input: exit 2) otherwise.
+void prepare_output_dir(const std::string &dir, const std::string &option = "--out");
+
 // Writes `text` to PATH via PATH.part + rename; throws std::runtime_error naming the file.
 void write_file_atomic(const std::string &path, const std::string &text);
 
