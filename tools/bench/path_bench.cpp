@@ -40,7 +40,7 @@ int main(int argc, char **argv) {
     spec.start = pfr::path::Vec3(1.0, 0.5, 0.0);
     spec.max_step = pfr::path::Vec3::Constant(max_step);
     spec.dt = dt;
-    spec.max_points = 100000000;
+    spec.max_points = pfr::path::kMaxPointsLimit; // 2.8 M points: well inside
     spec.constants = {{"turns", turns}};
     pfr::path::SegmentSpec s;
     s.kind = SegmentKind::Parametric;
