@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every benchmark and merges their JSON into BUILD/bench.json (`make bench`).
 # SPDX-License-Identifier: MIT
-# Usage: tools/bench.sh [BUILD_DIR]   (default: build)
+# Usage: tools/bench.sh [BUILD_DIR [OUT_JSON]]   (default: build, BUILD_DIR/bench.json)
 # The LCM benchmarks run inside a private network namespace (tools/netns-run).
 set -euo pipefail
 if [ "${1:-}" = "--help" ] || [ "${1:-}" = "-h" ]; then
@@ -10,6 +10,7 @@ if [ "${1:-}" = "--help" ] || [ "${1:-}" = "-h" ]; then
 fi
 root=$(cd "$(dirname "$0")/.." && pwd)
 build=$(cd "${1:-$root/build}" && pwd)
+out=${2:-$build/bench.json}
 bin=$build/bin
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -31,5 +32,5 @@ step "LCM ping-pong and HIL lock-step (circle), in one private network namespace
 ' bench "$bin" "$tmp"
 "$bin/pfr-bench-merge" sil="$tmp/sil.json" plant="$tmp/plant.json" path="$tmp/path.json" \
   report="$tmp/report.json" lcm="$tmp/lcm.json" --hil-summary "$tmp/hil/summary.json" \
-  >"$build/bench.json"
-cat "$build/bench.json"
+  >"$out"
+cat "$out"
