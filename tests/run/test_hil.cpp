@@ -607,6 +607,29 @@ TEST(RunHilLongLivedMcu, ServesConsecutiveRuns) {
     EXPECT_FALSE(mcu->poll(&st)) << "pfr-mcu exited with status " << st;
 }
 
+// GIVEN one network namespace (this test's), WHEN two `pfr run --mode hil` start in it at once,
+// THEN each makes its own namespace, so neither MCU takes the other's configuration: both finish
+// done with the same hash (inheriting the enclosing namespace, one lost its MCU after 58 ticks).
+TEST(RunHilParallel, TwoRunsInOneNamespaceDoNotCross) {
+    pfr::run::enter_private_netns();
+    TempDir tmp;
+    std::vector<std::unique_ptr<Child>> runs;
+    for (const char *d : {"a", "b"}) {
+        runs.push_back(spawn(
+            kPfr, {"run", "linear-1", "--mode", "hil", "--no-report", "--quiet", "--out", tmp / d},
+            tmp / (std::string(d) + ".err")));
+    }
+    for (auto &r : runs) {
+        EXPECT_EQ(r->wait(), 0);
+    }
+    const auto a = read_json(tmp / "a/summary.json");
+    const auto b = read_json(tmp / "b/summary.json");
+    EXPECT_EQ(a.value("outcome", std::string()), "done") << slurp(tmp / "a.err");
+    EXPECT_EQ(b.value("outcome", std::string()), "done") << slurp(tmp / "b.err");
+    EXPECT_EQ(a.value("command_hash", std::string("a?")),
+              b.value("command_hash", std::string("b?")));
+}
+
 // ---------------------------------------------------------------------------------------------
 // 7. Bad options.
 

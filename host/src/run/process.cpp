@@ -46,17 +46,15 @@ void write_file(const std::string &path, const std::string &text) {
 } // namespace
 
 void enter_private_netns() {
-    const char *inside = std::getenv("PFR_NETNS_INSIDE");
-    if (inside != nullptr && std::string(inside) == "1") {
-        return;
-    }
     if (unshare(CLONE_NEWNET) != 0) {
         const int e1 = errno;
         const uid_t uid = getuid();
         const gid_t gid = getgid();
         if (unshare(CLONE_NEWUSER | CLONE_NEWNET) != 0) {
-            throw std::runtime_error(std::string("cannot create a private network namespace: ") +
-                                     std::strerror(e1) + " (as root: unshare(CLONE_NEWNET))");
+            const int e2 = errno;
+            throw std::runtime_error(
+                std::string("cannot create a private network namespace: unshare(CLONE_NEWNET): ") +
+                std::strerror(e1) + "; with a user namespace: " + std::strerror(e2));
         }
         write_file("/proc/self/setgroups", "deny");
         write_file("/proc/self/uid_map", "0 " + std::to_string(uid) + " 1");
@@ -75,7 +73,6 @@ void enter_private_netns() {
             throw std::runtime_error("network namespace set-up failed: `" + cmd + "`");
         }
     }
-    setenv("PFR_NETNS_INSIDE", "1", 1);
 }
 
 std::string self_dir() {

@@ -11,8 +11,8 @@ namespace pfr::run {
 // Moves this process into a new network namespace whose only interface is `lo`, up, with
 // multicast on and a 224.0.0.0/4 route, so LCM's default multicast stays inside it (and runs in
 // parallel never see each other). As root it uses CLONE_NEWNET; otherwise a user namespace too.
-// Does nothing when already inside one made by tools/netns-run or by this function
-// (PFR_NETNS_INSIDE=1). Throws std::runtime_error saying what failed.
+// Always a fresh one, also inside another (tools/netns-run, a test's): two runs started in one
+// namespace must not see each other either. Throws std::runtime_error saying what failed.
 void enter_private_netns();
 
 // The directory of the running executable (for finding pfr-mcu and pfr-plant beside pfr).
