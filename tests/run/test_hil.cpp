@@ -419,6 +419,64 @@ TEST(RunHilFaults, KillMcuPlantStopsWithinOneSecondLogIntact) {
                 log.final_state.c_str());
 }
 
+namespace {
+// Children of `parent` named `comm` (from /proc/PID/stat), and whether `pid` still runs (a zombie
+// or a vanished process does not).
+std::vector<pid_t> children_named(pid_t parent, const std::string &comm) {
+    std::vector<pid_t> out;
+    for (const auto &e : fs::directory_iterator("/proc")) {
+        const std::string name = e.path().filename().string();
+        if (name.find_first_not_of("0123456789") != std::string::npos) {
+            continue;
+        }
+        const std::string st = slurp(e.path() / "stat");
+        const auto l = st.find('(');
+        const auto r = st.rfind(')');
+        if (l == std::string::npos || r == std::string::npos || r + 4 >= st.size()) {
+            continue;
+        }
+        std::istringstream rest(st.substr(r + 2));
+        char state = 0;
+        long ppid = 0;
+        rest >> state >> ppid;
+        if (ppid == parent && st.substr(l + 1, r - l - 1) == comm) {
+            out.push_back(static_cast<pid_t>(std::stol(name)));
+        }
+    }
+    return out;
+}
+bool running(pid_t pid) {
+    const std::string st = slurp("/proc/" + std::to_string(pid) + "/stat");
+    const auto r = st.rfind(')');
+    return r != std::string::npos && r + 2 < st.size() && st[r + 2] != 'Z';
+}
+} // namespace
+
+// GIVEN `pfr run --mode hil` running the circle, WHEN it is SIGKILLed, THEN the pfr-mcu it
+// started (--exit-with-parent) ends within a second instead of living on as an orphan.
+TEST(RunHilFaults, KillPfrRunItsMcuEnds) {
+    pfr::run::enter_private_netns();
+    TempDir tmp;
+    const std::string out = tmp / "out";
+    auto run_proc = spawn(kPfr, {"run", "circle", "--mode", "hil", "--no-report", "--out", out});
+    std::vector<pid_t> mcu;
+    for (int i = 0; i < 100 && (mcu.empty() || !fs::exists(out + "/run.lcmlog.part")); i++) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        mcu = children_named(run_proc->pid(), "pfr-mcu");
+    }
+    ASSERT_EQ(mcu.size(), 1u);
+    ASSERT_EQ(kill(run_proc->pid(), SIGKILL), 0);
+    EXPECT_EQ(run_proc->wait(), 128 + SIGKILL);
+    const auto t_kill = Clock::now();
+    while (running(mcu[0]) && secs_since(t_kill) < 5.0) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    const double gone_s = secs_since(t_kill);
+    std::printf("pfr-mcu ended %.3f s after its pfr run was killed\n", gone_s);
+    EXPECT_LT(gone_s, 1.0);
+    // pfr-plant then loses its MCU and ends by itself.
+}
+
 // GIVEN pfr-mcu (--watchdog-ms 200) and pfr-plant running the circle, WHEN pfr-plant is
 // SIGKILLed mid-run, THEN within the watchdog time (asserted 1 s) pfr-mcu says "watchdog" on
 // stderr and publishes a command with 0 V on every joint, state fault (3), fault EXTERNAL (5);

@@ -5,6 +5,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
+#include <unistd.h>
 
 #include "app.h"
 #include "hal_host.h"
@@ -25,6 +27,8 @@ static void usage(FILE *f) {
         "  --drop P           test only: drop each message in and out with probability P (0..0.5)\n"
         "  --dup P            test only: duplicate each message with probability P (0..0.5)\n"
         "  --seed N           seed of the drop/duplicate sequence (default 1)\n"
+        "  --exit-with-parent end when the process that started this one ends (pfr run\n"
+        "                     --mode hil uses it; a pfr-mcu started by hand serves run after run)\n"
         "  -h, --help         this help\n");
 }
 
@@ -39,15 +43,14 @@ static int parse_prob(const char *s, double *out) {
 }
 
 int main(int argc, char **argv) {
-    static const struct option longopts[] = {{"lcm-url", required_argument, NULL, 'u'},
-                                             {"watchdog-ms", required_argument, NULL, 'w'},
-                                             {"drop", required_argument, NULL, 'd'},
-                                             {"dup", required_argument, NULL, 'D'},
-                                             {"seed", required_argument, NULL, 's'},
-                                             {"help", no_argument, NULL, 'h'},
-                                             {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {
+        {"lcm-url", required_argument, NULL, 'u'}, {"watchdog-ms", required_argument, NULL, 'w'},
+        {"drop", required_argument, NULL, 'd'},    {"dup", required_argument, NULL, 'D'},
+        {"seed", required_argument, NULL, 's'},    {"exit-with-parent", no_argument, NULL, 'P'},
+        {"help", no_argument, NULL, 'h'},          {NULL, 0, NULL, 0}};
     hal_host_options_t opt = {NULL, 0.0, 0.0, 1u};
     long watchdog_ms = 200;
+    int exit_with_parent = 0;
     int c;
     while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
         char *end = NULL;
@@ -82,6 +85,9 @@ int main(int argc, char **argv) {
                 return 2;
             }
             break;
+        case 'P':
+            exit_with_parent = 1;
+            break;
         case 'h':
             usage(stdout);
             return 0;
@@ -94,6 +100,13 @@ int main(int argc, char **argv) {
         fprintf(stderr, "pfr-mcu: unexpected argument '%s'\n", argv[optind]);
         usage(stderr);
         return 2;
+    }
+    if (exit_with_parent) {
+        /* SIGTERM when the parent dies; it may have died before this call (adopted by init). */
+        if (prctl(PR_SET_PDEATHSIG, SIGTERM) != 0 || getppid() == 1) {
+            fprintf(stderr, "pfr-mcu: --exit-with-parent: the parent is gone\n");
+            return 1;
+        }
     }
     signal(SIGPIPE, SIG_IGN);
     hal_host_set_options(&opt);

@@ -104,7 +104,7 @@ pfr::run::RunMeta run_hil(const pfr::run::RunArgs &a) {
     }
     const std::string dir = pfr::run::self_dir();
     std::remove((a.out + "/plant.json").c_str());
-    std::vector<std::string> mcu_args;
+    std::vector<std::string> mcu_args{"--exit-with-parent"};
     if (!a.lcm_url.empty()) {
         mcu_args = {"--lcm-url", a.lcm_url};
     }
