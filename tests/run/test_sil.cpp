@@ -58,6 +58,20 @@ TEST(RunSilClosedLoop, StepsOnEveryAxisBothDirections) {
     }
 }
 
+// With RAMP the reference only reaches the step's end after TV; E is small all along the ramp, so
+// completion must wait for the end (it read 0 ms for steps under ~0.08 in before).
+TEST(RunSilClosedLoop, RampCompletionNotBeforeTheRampEnds) {
+    RunOptions o;
+    o.excitation = Excitation::kRamp;
+    for (int axis = 0; axis < 3; axis++) {
+        for (double size : {0.005, 0.05, -0.05, 0.5}) {
+            const auto r = run_step(axis, size, o);
+            ASSERT_TRUE(r.completed) << r.message;
+            EXPECT_GE(r.time_s, o.tv_s - o.tick_s) << "axis " << axis << " size " << size;
+        }
+    }
+}
+
 // With the listing's KM adaptation the step still completes (timings differ; off by default).
 TEST(RunSilClosedLoop, KmAdaptationCompletes) {
     RunOptions o;

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 
 #include "pfr/common/fixq.hpp"
 #include "pfr/run/sil.hpp"
@@ -36,11 +37,26 @@ StepResult run_step(int axis, double size_in, const RunOptions &opt, double sett
     const auto a = static_cast<size_t>(axis);
     const q16_t valmin = fixq::from_double(opt.valmin_rad);
     const double dir = size_in > 0 ? 1.0 : -1.0;
+    // Completion: the first tick with |E| < VALMIN once the reference is the step's end (with
+    // RAMP, E is only the ramp increment while it ramps: the sequencer too waits for the end).
+    struct Tick {
+        int64_t tick;
+        int32_t err;
+        int32_t ref;
+    };
+    std::vector<Tick> ticks;
     const auto res = run_sil(s, [&](const pfr::drive_command_t &cmd) {
-        if (r.time_s < 0 && std::abs(cmd.err[a]) < valmin) {
-            r.time_s = static_cast<double>(cmd.tick) * opt.tick_s;
-        }
+        ticks.push_back({cmd.tick, cmd.err[a], cmd.ref[a]});
     });
+    if (!ticks.empty()) {
+        const int32_t end_ref = ticks.back().ref;
+        for (const auto &t : ticks) {
+            if (t.ref == end_ref && std::abs(t.err) < valmin) {
+                r.time_s = static_cast<double>(t.tick) * opt.tick_s;
+                break;
+            }
+        }
+    }
     for (const auto &smp : s.trace().samples) {
         const double beyond = (smp.tip_in[a] - size_in) * dir;
         r.overshoot_in = std::max(r.overshoot_in, beyond);
