@@ -32,6 +32,8 @@ demo: build
 	$(BUILD)/bin/pfr run circle --mode hil --out out/demo
 
 format:
+	@command -v clang-format >/dev/null || { echo "make format: needs clang-format (apt-get install clang-format)" >&2; exit 1; }
+	@command -v git >/dev/null || { echo "make format: needs git (it formats the tracked sources)" >&2; exit 1; }
 	git ls-files '*.c' '*.h' '*.cpp' '*.hpp' | xargs clang-format -i
 
 clean:

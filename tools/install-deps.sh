@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
 # Installs the Debian packages pfr needs to build, test and benchmark; idempotent and fast when all is present.
 # SPDX-License-Identifier: MIT
+# Usage: tools/install-deps.sh   (as root, or a user with sudo; `make` runs it first)
 set -euo pipefail
+if [ "${1:-}" = "--help" ] || [ "${1:-}" = "-h" ]; then
+  sed -n '2,4p' "$0" | sed 's/^# \{0,1\}//'
+  exit 0
+fi
 
 # One package per line; what each is for is in README.md ("Dependencies").
 PKGS=(
@@ -24,7 +29,14 @@ done
 
 echo "install-deps: installing ${missing[*]}" >&2
 SUDO=""
-[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+if [ "$(id -u)" -ne 0 ]; then
+  if ! command -v sudo >/dev/null; then
+    echo "install-deps: missing packages and not root, and there is no sudo: run as root:" >&2
+    echo "  apt-get install ${missing[*]}" >&2
+    exit 1
+  fi
+  SUDO="sudo"
+fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2

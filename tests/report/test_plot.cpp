@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
 using namespace pfr::report;
@@ -129,6 +130,15 @@ TEST(ReportRange, DegenerateAndNonFiniteRangesBecomeUsable) {
     EXPECT_DOUBLE_EQ(r.lo, 1.0);
     const Ticks t = nice_ticks({3.0, 3.0}, 5); // zero width straight into nice_ticks
     EXPECT_GE(t.values.size(), 2u);
+    // Values near +-DBL_MAX: the span would overflow to inf; the range and its ticks stay finite
+    const double big = std::numeric_limits<double>::max();
+    r = padded_range(-big, big, 0.05);
+    EXPECT_TRUE(std::isfinite(r.lo) && std::isfinite(r.hi) && r.lo < 0.0 && r.hi > 0.0);
+    const Ticks tb = nice_ticks({r.lo, r.hi}, 5);
+    EXPECT_GE(tb.values.size(), 2u);
+    for (double v : tb.values) {
+        EXPECT_TRUE(std::isfinite(v));
+    }
 }
 
 TEST(ReportMapping, KnownDataPointLandsOnExpectedPixel) {

@@ -29,9 +29,14 @@ int main(int argc, char **argv) {
         } else if (std::strcmp(argv[i], "--repeat") == 0 && has) {
             repeat = std::atoi(argv[++i]);
         } else {
-            std::fprintf(stderr, "usage: pfr-bench-path [--turns N] [--max-step INCH] [--dt T] "
-                                 "[--repeat R]\n");
-            return 2;
+            const bool help =
+                std::strcmp(argv[i], "-h") == 0 || std::strcmp(argv[i], "--help") == 0;
+            std::fprintf(help ? stdout : stderr,
+                         "usage: pfr-bench-path [--turns N] [--max-step INCH] [--dt T] "
+                         "[--repeat R]\nTimes the generation of a parametric helix (default 1000 "
+                         "turns, max step 0.001, dt 0.01, best of 3); prints JSON with "
+                         "path_points_per_s.\n");
+            return help ? 0 : 2;
         }
     }
     using pfr::path::SegmentKind;

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <random>
 #include <vector>
@@ -56,10 +57,15 @@ double median(std::vector<double> v) {
 
 int main(int argc, char **argv) {
     // Optional argument: ticks per batch (default 400000 = 20 s simulated); 5 batches each.
-    const uint64_t ticks = argc > 1 ? std::strtoull(argv[1], nullptr, 10) : 400000u;
-    if (ticks == 0) {
-        std::fprintf(stderr, "usage: pfr-bench-plant [ticks per batch > 0]\n");
-        return 2;
+    const bool help =
+        argc > 1 && (std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0);
+    const uint64_t ticks = argc > 1 && !help ? std::strtoull(argv[1], nullptr, 10) : 400000u;
+    if (help || ticks == 0 || argc > 2) {
+        std::fprintf(help ? stdout : stderr,
+                     "usage: pfr-bench-plant [ticks per batch > 0]\nTimes the cartesian plant's "
+                     "step (and step + sensor read) at the 50 us tick, 5 batches (default 400000 "
+                     "ticks each); prints JSON with plant_steps_per_s.\n");
+        return help ? 0 : 2;
     }
     constexpr int kBatches = 5;
     (void)run(ticks / 10 + 1, true); // warm-up

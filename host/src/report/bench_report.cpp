@@ -14,6 +14,16 @@
 // Prints {"report_s": <seconds>} on stdout: wall time of render_all (figures, PNG, CSV, HTML).
 int main(int argc, char **argv) {
     namespace fs = std::filesystem;
+    if (argc > 2 || (argc == 2 && argv[1][0] == '-')) {
+        const bool help =
+            argc == 2 && (std::string(argv[1]) == "-h" || std::string(argv[1]) == "--help");
+        std::fprintf(help ? stdout : stderr,
+                     "Usage: pfr-bench-report [OUT_DIR]\n"
+                     "Times render_all (every figure, PNG, CSV, index.html) on a synthetic "
+                     "505-point circle run of 80 000 samples; prints {\"report_s\": seconds}. "
+                     "OUT_DIR keeps the files (default: a temporary directory, removed).\n");
+        return help ? 0 : 2;
+    }
     try {
         const pfr::run::Trace trace = pfr::report::synthetic_circle_trace(80000, 505);
         pfr::report::Options opt;

@@ -168,12 +168,16 @@ std::vector<std::string> render_all(const run::Trace &trace, const std::string &
     }
 
     const fs::path dir(out_dir);
+    // Every figure rendered before any file is written: a failure leaves the old report whole.
+    for (size_t i = 0; i < specs.size(); ++i) {
+        if (!out[i].error.empty()) {
+            throw ReportError((dir / (specs[i].stem + ".png")).string(),
+                              "rendering failed: " + out[i].error);
+        }
+    }
     std::vector<std::string> written;
     for (size_t i = 0; i < specs.size(); ++i) {
         const std::string png = (dir / (specs[i].stem + ".png")).string();
-        if (!out[i].error.empty()) {
-            throw ReportError(png, "rendering failed: " + out[i].error);
-        }
         write_file_atomic(png, out[i].png.data(), out[i].png.size());
         written.push_back(png);
         if (o.write_csv) {

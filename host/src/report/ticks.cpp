@@ -63,6 +63,9 @@ Range padded_range(double lo, double hi, double pad, double min_span) {
     if (lo > hi) {
         std::swap(lo, hi);
     }
+    // Near +-DBL_MAX, hi - lo overflows to inf (blank panels); nothing plotted needs more.
+    lo = std::clamp(lo, -1e300, 1e300);
+    hi = std::clamp(hi, -1e300, 1e300);
     const double mag = std::max(std::fabs(lo), std::fabs(hi));
     double span = hi - lo;
     if (span <= 1e-9 * mag || span <= 1e-300) {
