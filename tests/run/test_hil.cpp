@@ -604,8 +604,10 @@ TEST(RunHilFaults, MalformedMessagesCountedAndIgnored) {
     auto inject = spawn(kInject, {"3"}, "", tmp / "inject.out");
     sleep_ms(100); // the flood is on before the run starts, and lasts beyond its end
     const auto t0 = Clock::now();
-    auto pfr =
-        spawn(kPfr, {"run", "linear-1", "--mode", "hil", "--out", tmp / "hil", "--no-report"});
+    // pfr run would make a namespace of its own, away from the flood: --lcm-url keeps it in this
+    // test's (LCM's default URL, the one pfr-test-inject publishes on).
+    auto pfr = spawn(kPfr, {"run", "linear-1", "--mode", "hil", "--out", tmp / "hil", "--no-report",
+                            "--lcm-url", "udpm://239.255.76.67:7667?ttl=0"});
     const int rc = wait_for(*pfr, 60.0);
     const double wall = secs_since(t0);
     int st = 0;

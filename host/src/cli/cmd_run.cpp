@@ -165,13 +165,19 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         const auto &summary = done.summary;
         if (!a->quiet) {
             const auto &pe = summary["peak_path_error_in"];
-            std::printf("%s %s: %s, %zu points, %llu ticks, completion %.4f s, peak path error "
+            const double tc = summary["completion_time_s"].get<double>();
+            char completion[64];
+            if (tc >= 0) {
+                std::snprintf(completion, sizeof completion, "completion %.4f s", tc);
+            } else {
+                std::snprintf(completion, sizeof completion, "not completed");
+            }
+            std::printf("%s %s: %s, %zu points, %llu ticks, %s, peak path error "
                         "[%.3f %.3f %.3f] mil, rt x%.3g, hash %s -> %s\n",
                         meta.mode.c_str(), a->run.path.c_str(), meta.outcome.c_str(),
                         spec.waypoints_in.size(), static_cast<unsigned long long>(log.ticks),
-                        summary["completion_time_s"].get<double>(), pe[0].get<double>() * 1e3,
-                        pe[1].get<double>() * 1e3, pe[2].get<double>() * 1e3,
-                        summary["real_time_factor"].get<double>(),
+                        completion, pe[0].get<double>() * 1e3, pe[1].get<double>() * 1e3,
+                        pe[2].get<double>() * 1e3, summary["real_time_factor"].get<double>(),
                         summary["command_hash"].get<std::string>().c_str(), a->run.out.c_str());
         }
         if (meta.outcome != "done") {

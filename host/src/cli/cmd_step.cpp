@@ -36,7 +36,9 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
     auto *sub = app.add_subcommand(
         "step", "One step from rest on one axis through SIL: completion time (first tick with "
                 "|E| < VALMIN on that joint), overshoot, final error");
-    sub->add_option("--axis", a->axis, "axis: x, y or z")->check(CLI::IsMember({"x", "y", "z"}));
+    sub->add_option("--axis", a->axis, "axis: x, y or z")
+        ->required()
+        ->check(CLI::IsMember({"x", "y", "z"}));
     sub->add_option("--size", a->size, "step size, inches (tip); negative steps allowed")
         ->required();
     sub->add_option("--excitation", a->excitation, "step or ramp")
@@ -73,10 +75,16 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
                                 {"completed", r.completed}};
             std::cout << j.dump(2) << "\n";
         } else {
-            std::printf("axis %s, step %.4g in (%s): completion %.2f ms, overshoot %.4f in, "
-                        "final error %.5f in%s\n",
-                        axis_name(axis), r.size_in, a->excitation.c_str(), r.time_s * 1e3,
-                        r.overshoot_in, r.final_error_in, r.completed ? "" : "  (NOT COMPLETED)");
+            char completion[64];
+            if (r.time_s >= 0) {
+                std::snprintf(completion, sizeof completion, "completion %.2f ms", r.time_s * 1e3);
+            } else {
+                std::snprintf(completion, sizeof completion, "no completion");
+            }
+            std::printf(
+                "axis %s, step %.4g in (%s): %s, overshoot %.4f in, final error %.5f in%s\n",
+                axis_name(axis), r.size_in, a->excitation.c_str(), completion, r.overshoot_in,
+                r.final_error_in, r.completed ? "" : "  (NOT COMPLETED)");
         }
         if (!r.completed) {
             std::cerr << "pfr step: " << r.message << "\n";

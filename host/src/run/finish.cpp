@@ -52,7 +52,10 @@ std::vector<std::string> render_report(const LogContents &log, const nlohmann::j
     for (const char *k :
          {"mode", "path", "outcome", "points", "ticks", "completion_time_s", "peak_path_error_in",
           "every_waypoint_once_in_order", "real_time_factor", "command_hash"}) {
-        if (summary.contains(k)) {
+        // From the log alone (pfr report) the wall time is unknown: no real-time factor row.
+        const bool unknown =
+            std::string(k) == "real_time_factor" && summary.value("wall_time_s", 0.0) <= 0.0;
+        if (summary.contains(k) && !unknown) {
             o.summary.emplace_back(k, fmt(summary[k]));
         }
     }
