@@ -282,7 +282,13 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"linear1_velocity_ramp",
                            "linear-1",
                            {"--method", "velocity", "--excitation", "ramp", "--interval", "0.01"}},
-                      Case{"linear2_position_ramp", "linear-2", {"--excitation", "ramp"}}),
+                      Case{"linear2_position_ramp", "linear-2", {"--excitation", "ramp"}},
+                      // Quantized, noisy sensors: pfr run must hand them to pfr-plant.
+                      Case{"linear1_noisy_sensors",
+                           "linear-1",
+                           {"--encoder-counts", "8192", "--tach-resolution", "0.01",
+                            "--encoder-noise", "1e-4", "--tach-noise", "0.05", "--sensor-seed",
+                            "7"}}),
     [](const ::testing::TestParamInfo<Case> &i) { return i.param.name; });
 
 // ---------------------------------------------------------------------------------------------
@@ -725,6 +731,8 @@ TEST(RunHilBadOptions, ExitTwoWithClearMessage) {
         {kPlant, {far, "--out", o + "10"}, "position limit"},
         {kPfr, {"run", "linear-1", "--out", "/proc/self/pfr"}, "--out"},
         {kPfr, {"report", "/proc/self"}, "/proc/self/run.lcmlog"},
+        {kPfr, {"run", "linear-1", "--encoder-noise", "-1", "--out", o + "11"}, "--encoder-noise"},
+        {kPlant, {"linear-1", "--tach-noise", "nan", "--out", o + "12"}, "--tach-noise"},
     };
     int i = 0;
     for (const auto &c : cases) {
@@ -735,7 +743,7 @@ TEST(RunHilBadOptions, ExitTwoWithClearMessage) {
         EXPECT_NE(msg.find(c.names), std::string::npos) << what << ": stderr: " << msg;
         std::printf("%s -> %s", what.c_str(), msg.c_str());
     }
-    for (int k = 1; k <= 10; k++) {
+    for (int k = 1; k <= 12; k++) {
         EXPECT_FALSE(fs::exists(o + std::to_string(k) + "/summary.json")) << o << k;
     }
 }

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <gtest/gtest.h>
 
+#include "pfr/common/fixq.hpp"
 #include "pfr/run/args.hpp"
 #include "pfr/run/sil.hpp"
 #include "pfr/run/steps.hpp"
@@ -105,6 +106,32 @@ RunSpec circle_spec(Method m, Excitation e) {
     return make_spec(a);
 }
 } // namespace
+
+// Sensor noise is seeded: the same seed gives the same command stream, another seed another one;
+// the run still completes with every waypoint in order.
+TEST(RunSil, SensorNoiseIsSeeded) {
+    RunArgs a;
+    a.path = "linear-1";
+    a.encoder_counts = 8192;
+    a.encoder_noise = 1e-4;
+    a.tach_noise = 0.05;
+    a.sensor_seed = 7;
+    a.run_id = 5;
+    const auto spec7 = make_spec(a);
+    a.sensor_seed = 8;
+    const auto spec8 = make_spec(a);
+    Session s1(spec7), s2(spec7), s3(spec8);
+    const auto r1 = run_sil(s1), r2 = run_sil(s2), r3 = run_sil(s3);
+    for (const auto *r : {&r1, &r2, &r3}) {
+        EXPECT_EQ(r->outcome, Outcome::kDone) << r->message;
+    }
+    EXPECT_EQ(r1.command_hash, r2.command_hash);
+    EXPECT_NE(r1.command_hash, r3.command_hash);
+    // and the encoder reading is on a count: a multiple of 2 pi / 8192 (within the q16 rounding)
+    const double count = 2.0 * 3.14159265358979323846 / 8192.0;
+    const double pos = pfr::fixq::to_double(s1.state_message().pos[0]);
+    EXPECT_NEAR(pos / count, std::round(pos / count), 0.5 / 65536.0 / count + 1e-9);
+}
 
 // The same inputs give the same command stream: two SIL runs, identical hash.
 TEST(RunSil, DeterministicCommandStream) {

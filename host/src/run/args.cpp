@@ -3,6 +3,7 @@
 #include "pfr/run/args.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -54,6 +55,20 @@ void add_run_options(CLI::App *app, RunArgs &a) {
                     "give up after this much simulated time, s (0: from the path length)")
         ->capture_default_str();
     app->add_flag("--adapt-km", a.adapt_km, "the listing's KM adaptation (off by default)");
+    app->add_option("--encoder-counts", a.encoder_counts,
+                    "encoder counts per motor revolution (0: ideal encoder)")
+        ->capture_default_str();
+    app->add_option("--tach-resolution", a.tach_resolution,
+                    "tach resolution, rad/s per step (0: ideal tach)")
+        ->capture_default_str();
+    app->add_option("--encoder-noise", a.encoder_noise,
+                    "encoder noise, standard deviation in rad (0: none)")
+        ->capture_default_str();
+    app->add_option("--tach-noise", a.tach_noise,
+                    "tach noise, standard deviation in rad/s (0: none)")
+        ->capture_default_str();
+    app->add_option("--sensor-seed", a.sensor_seed, "seed of the sensor noise")
+        ->capture_default_str();
     app->add_option("--out", a.out, "output directory")->capture_default_str();
     app->add_option("--lcm-url", a.lcm_url,
                     "LCM URL: run on this network instead of a private namespace (HIL)");
@@ -127,6 +142,24 @@ RunSpec make_spec(const RunArgs &a) {
     o.adapt_km = a.adapt_km;
     o.start_in = {p.start[0], p.start[1], p.start[2]};
     validate(o);
+    auto sensor = [](bool ok, const char *msg) {
+        if (!ok) {
+            throw std::invalid_argument(msg);
+        }
+    };
+    sensor(a.encoder_counts <= (1u << 24), "--encoder-counts: must be 0..16777216");
+    sensor(std::isfinite(a.tach_resolution) && a.tach_resolution >= 0.0 &&
+               a.tach_resolution <= 100.0,
+           "--tach-resolution: must be 0..100 rad/s");
+    sensor(std::isfinite(a.encoder_noise) && a.encoder_noise >= 0.0 && a.encoder_noise <= 1.0,
+           "--encoder-noise: must be 0..1 rad");
+    sensor(std::isfinite(a.tach_noise) && a.tach_noise >= 0.0 && a.tach_noise <= 100.0,
+           "--tach-noise: must be 0..100 rad/s");
+    spec.sensors.encoder_counts_per_rev = a.encoder_counts;
+    spec.sensors.tach_resolution_rad_s = a.tach_resolution;
+    spec.sensors.encoder_noise_rad = a.encoder_noise;
+    spec.sensors.tach_noise_rad_s = a.tach_noise;
+    spec.sensor_seed = a.sensor_seed;
     check_reach(a.path, spec.waypoints_in, o.ro);
     spec.run_id = a.run_id != 0 ? a.run_id : fresh_run_id();
     return spec;
@@ -166,7 +199,13 @@ std::string options_json(const RunArgs &a, const RunSpec &spec) {
                         {"max_time_s", o.max_time_s},
                         {"adapt_km", o.adapt_km},
                         {"ro_in_per_rad", o.ro},
-                        {"start_in", o.start_in}};
+                        {"start_in", o.start_in},
+                        {"sensors",
+                         {{"encoder_counts_per_rev", spec.sensors.encoder_counts_per_rev},
+                          {"tach_resolution_rad_s", spec.sensors.tach_resolution_rad_s},
+                          {"encoder_noise_rad", spec.sensors.encoder_noise_rad},
+                          {"tach_noise_rad_s", spec.sensors.tach_noise_rad_s},
+                          {"seed", spec.sensor_seed}}}};
     const auto m = make_mcu_config(o, spec.run_id, {0, 0, 0}, 0);
     nlohmann::json fw = {{"version", m.version},
                          {"tick_ns", m.tick_ns},

@@ -26,6 +26,12 @@ struct RunArgs {
     double settle_s = 0.0;
     double max_time_s = 0.0;
     bool adapt_km = false;
+    // Sensors as the MCU sees them (plant::SensorOptions); all off by default.
+    uint32_t encoder_counts = 0;  // encoder counts per motor revolution, 0 = ideal
+    double tach_resolution = 0.0; // rad/s per tach step, 0 = ideal
+    double encoder_noise = 0.0;   // rad, standard deviation
+    double tach_noise = 0.0;      // rad/s, standard deviation
+    uint64_t sensor_seed = 1;     // seed of the sensor noise
     std::string out = "out/run";
     std::string lcm_url;
     int32_t run_id = 0; // 0: a fresh one per run (a long-lived pfr-mcu tells runs apart by it)
