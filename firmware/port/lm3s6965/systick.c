@@ -25,6 +25,12 @@ void systick_init(void) {
     mmio_write(SYST_CVR, 0u); /* any write clears the counter */
     s_ms = 0u;
     mmio_write(SYST_CSR, SYST_CSR_CLKSOURCE | SYST_CSR_TICKINT | SYST_CSR_ENABLE);
+    /* The counter reads 0 (cleared above) until its first load from RVR, and that load raises no
+     * interrupt: a time read in that window says "end of ms 0", the next one, after the load,
+     * "start of ms 0", a step back (board.qemu_boot failed once on it: "systick: FAIL"). Wait for
+     * the load, one SysTick clock on silicon; bounded, so a dead SysTick still fails the check. */
+    for (uint32_t i = 0u; i < 100000u && mmio_read(SYST_CVR) == 0u; i++) {
+    }
 }
 
 static inline uint32_t irq_save(void) {
