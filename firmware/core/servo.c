@@ -78,8 +78,6 @@ bool servo_consts_init(servo_consts_t *k, const servo_params_t *p, const ctl_con
         return false;
     }
     k->k1 = p->k1;
-    k->km0 = p->km;
-    k->ak1_q20 = ak1_of(p->km, p->vsat, p->k1);
     k->k = p->k;
     k->k2 = p->k2;
     k->vsat = p->vsat;
@@ -98,7 +96,7 @@ void servo_reset(servo_t *s, const servo_consts_t *k, q16_t km, q16_t pos, q16_t
     s->xd = 0;
     s->km = km;
     s->kmt = kmt_of(km, k->tick_ns);
-    s->ak1_q20 = (km == k->km0) ? k->ak1_q20 : ak1_of(km, k->vsat, k->k1);
+    s->ak1_q20 = ak1_of(km, k->vsat, k->k1);
     s->n = 0;
     s->sw = false;
 }

@@ -11,15 +11,12 @@
 
 /* Constants derived once from the configuration (ctl_init), so the tick is a few integer ops. */
 typedef struct {
-    int64_t ak1_q20; /* A*K1 = sqrt(2*KM*VSAT)*K1 for the configured KM, (rad/s)/sqrt(rad), Q.20
-                      * (< 2^31) */
-    q16_t km0;       /* the configured KM */
-    q16_t k1;        /* K1 */
-    q16_t k;         /* K */
-    q16_t k2;        /* K2, V per rad/s */
-    q16_t vsat;      /* V */
-    q32_t half_t;    /* tick/2 in s, q32 (trapezoid position update) */
-    q16_t valmin;    /* rad (also the listing's |V| threshold in SAMPLE, see servo.c) */
+    q16_t k1;     /* K1 */
+    q16_t k;      /* K */
+    q16_t k2;     /* K2, V per rad/s */
+    q16_t vsat;   /* V */
+    q32_t half_t; /* tick/2 in s, q32 (trapezoid position update) */
+    q16_t valmin; /* rad (also the listing's |V| threshold in SAMPLE, see servo.c) */
     uint32_t tick_ns;
     uint32_t sample_ns; /* T = tick * sample_divider, ns */
     bool adapt_km;

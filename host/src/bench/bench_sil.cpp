@@ -52,11 +52,7 @@ CoreResult sil_core(int reps) {
     a.path = "circle";
     const auto spec = pfr::run::make_spec(a);
     const double ro = spec.options.ro;
-    std::vector<std::array<q16_t, 3>> wps;
-    for (const auto &w : spec.waypoints_in) {
-        wps.push_back({pfr::fixq::from_double(w[0] / ro), pfr::fixq::from_double(w[1] / ro),
-                       pfr::fixq::from_double(w[2] / ro)});
-    }
+    const auto wps = pfr::run::to_joints(spec.waypoints_in, ro);
     const pfr::plant::CartesianModel model(spec.plant);
     ctl_config_t cfg;
     ctl_config_default(&cfg);

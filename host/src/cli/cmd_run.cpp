@@ -30,73 +30,6 @@ struct Args {
     bool no_report = false;
 };
 
-std::vector<std::string> plant_argv(const pfr::run::RunArgs &a) {
-    auto num = [](double v) {
-        char b[40];
-        std::snprintf(b, sizeof(b), "%.17g", v);
-        return std::string(b);
-    };
-    std::vector<std::string> v = {
-        a.path,
-        "--robot",
-        a.robot,
-        "--method",
-        a.method,
-        "--interval",
-        num(a.interval_s),
-        "--excitation",
-        a.excitation,
-        "--tv",
-        num(a.tv_s),
-        "--valmin",
-        num(a.valmin_rad),
-        "--tick",
-        num(a.tick_s),
-        "--sample-divider",
-        std::to_string(a.sample_divider),
-        "--substeps",
-        std::to_string(a.substeps),
-        "--settle",
-        num(a.settle_s),
-        "--max-time",
-        num(a.max_time_s),
-        "--encoder-counts",
-        std::to_string(a.encoder_counts),
-        "--tach-resolution",
-        num(a.tach_resolution),
-        "--encoder-noise",
-        num(a.encoder_noise),
-        "--tach-noise",
-        num(a.tach_noise),
-        "--sensor-seed",
-        std::to_string(a.sensor_seed),
-        "--out",
-        a.out,
-        "--command-timeout-ms",
-        num(a.command_timeout_ms),
-        "--max-rerequests",
-        std::to_string(a.max_rerequests),
-        "--seed",
-        std::to_string(a.seed),
-        "--run-id",
-        std::to_string(a.run_id != 0 ? a.run_id : pfr::run::fresh_run_id()),
-        "--drop",
-        num(a.drop),
-        "--dup",
-        num(a.dup),
-        "--progress"};
-    if (a.adapt_km) {
-        v.push_back("--adapt-km");
-    }
-    if (a.realtime) {
-        v.push_back("--realtime");
-    }
-    if (!a.lcm_url.empty()) {
-        v.insert(v.end(), {"--lcm-url", a.lcm_url});
-    }
-    return v;
-}
-
 // SIL: the session in this process, logging to OUT/run.lcmlog.
 pfr::run::RunMeta run_sil(const pfr::run::RunArgs &a, const pfr::run::RunSpec &spec) {
     pfr::run::EventLogWriter log(a.out + "/run.lcmlog");
@@ -126,7 +59,7 @@ pfr::run::RunMeta run_hil(const pfr::run::RunArgs &a) {
         mcu_args.insert(mcu_args.end(), {"--dup", b, "--seed", std::to_string(a.seed + 1)});
     }
     pfr::run::Child mcu(dir + "/pfr-mcu", mcu_args);
-    pfr::run::Child plant(dir + "/pfr-plant", plant_argv(a));
+    pfr::run::Child plant(dir + "/pfr-plant", pfr::run::plant_node_argv(a));
     const int rc = plant.wait();
     mcu.terminate();
     nlohmann::json pj;

@@ -3,7 +3,6 @@
 #include "pfr/run/args.hpp"
 
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
@@ -99,9 +98,10 @@ namespace {
 void check_reach(const std::string &path, const std::vector<Vec3> &wps, double ro) {
     ctl_config_t d;
     ctl_config_default(&d);
-    for (size_t i = 0; i < wps.size(); i++) {
+    const auto joints = to_joints(wps, ro);
+    for (size_t i = 0; i < joints.size(); i++) {
         for (int j = 0; j < 3; j++) {
-            const q16_t q = fixq::from_double(wps[i][static_cast<size_t>(j)] / ro);
+            const q16_t q = joints[i][static_cast<size_t>(j)];
             if (q > d.pos_limit || q < -d.pos_limit) {
                 char msg[256];
                 std::snprintf(msg, sizeof msg,
@@ -142,27 +142,81 @@ RunSpec make_spec(const RunArgs &a) {
     o.adapt_km = a.adapt_km;
     o.start_in = {p.start[0], p.start[1], p.start[2]};
     validate(o);
-    auto sensor = [](bool ok, const char *msg) {
-        if (!ok) {
-            throw std::invalid_argument(msg);
-        }
-    };
-    sensor(a.encoder_counts <= (1u << 24), "--encoder-counts: must be 0..16777216");
-    sensor(std::isfinite(a.tach_resolution) && a.tach_resolution >= 0.0 &&
-               a.tach_resolution <= 100.0,
-           "--tach-resolution: must be 0..100 rad/s");
-    sensor(std::isfinite(a.encoder_noise) && a.encoder_noise >= 0.0 && a.encoder_noise <= 1.0,
-           "--encoder-noise: must be 0..1 rad");
-    sensor(std::isfinite(a.tach_noise) && a.tach_noise >= 0.0 && a.tach_noise <= 100.0,
-           "--tach-noise: must be 0..100 rad/s");
     spec.sensors.encoder_counts_per_rev = a.encoder_counts;
     spec.sensors.tach_resolution_rad_s = a.tach_resolution;
     spec.sensors.encoder_noise_rad = a.encoder_noise;
     spec.sensors.tach_noise_rad_s = a.tach_noise;
     spec.sensor_seed = a.sensor_seed;
+    validate(spec.sensors);
     check_reach(a.path, spec.waypoints_in, o.ro);
     spec.run_id = a.run_id != 0 ? a.run_id : fresh_run_id();
     return spec;
+}
+
+std::vector<std::string> plant_node_argv(const RunArgs &a) {
+    auto num = [](double v) {
+        char b[40];
+        std::snprintf(b, sizeof(b), "%.17g", v);
+        return std::string(b);
+    };
+    std::vector<std::string> v = {a.path,
+                                  "--robot",
+                                  a.robot,
+                                  "--method",
+                                  a.method,
+                                  "--interval",
+                                  num(a.interval_s),
+                                  "--excitation",
+                                  a.excitation,
+                                  "--tv",
+                                  num(a.tv_s),
+                                  "--valmin",
+                                  num(a.valmin_rad),
+                                  "--tick",
+                                  num(a.tick_s),
+                                  "--sample-divider",
+                                  std::to_string(a.sample_divider),
+                                  "--substeps",
+                                  std::to_string(a.substeps),
+                                  "--settle",
+                                  num(a.settle_s),
+                                  "--max-time",
+                                  num(a.max_time_s),
+                                  "--encoder-counts",
+                                  std::to_string(a.encoder_counts),
+                                  "--tach-resolution",
+                                  num(a.tach_resolution),
+                                  "--encoder-noise",
+                                  num(a.encoder_noise),
+                                  "--tach-noise",
+                                  num(a.tach_noise),
+                                  "--sensor-seed",
+                                  std::to_string(a.sensor_seed),
+                                  "--out",
+                                  a.out,
+                                  "--command-timeout-ms",
+                                  num(a.command_timeout_ms),
+                                  "--max-rerequests",
+                                  std::to_string(a.max_rerequests),
+                                  "--seed",
+                                  std::to_string(a.seed),
+                                  "--run-id",
+                                  std::to_string(a.run_id != 0 ? a.run_id : fresh_run_id()),
+                                  "--drop",
+                                  num(a.drop),
+                                  "--dup",
+                                  num(a.dup),
+                                  "--progress"};
+    if (a.adapt_km) {
+        v.push_back("--adapt-km");
+    }
+    if (a.realtime) {
+        v.push_back("--realtime");
+    }
+    if (!a.lcm_url.empty()) {
+        v.insert(v.end(), {"--lcm-url", a.lcm_url});
+    }
+    return v;
 }
 
 HilOptions make_hil_options(const RunArgs &a) {

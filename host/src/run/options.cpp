@@ -56,6 +56,19 @@ void validate(const RunOptions &o) {
     }
 }
 
+void validate(const plant::SensorOptions &s) {
+    require(s.encoder_counts_per_rev <= (1u << 24), "--encoder-counts: must be 0..16777216");
+    require(std::isfinite(s.tach_resolution_rad_s) && s.tach_resolution_rad_s >= 0.0 &&
+                s.tach_resolution_rad_s <= 100.0,
+            "--tach-resolution: must be 0..100 rad/s");
+    require(std::isfinite(s.encoder_noise_rad) && s.encoder_noise_rad >= 0.0 &&
+                s.encoder_noise_rad <= 1.0,
+            "--encoder-noise: must be 0..1 rad");
+    require(std::isfinite(s.tach_noise_rad_s) && s.tach_noise_rad_s >= 0.0 &&
+                s.tach_noise_rad_s <= 100.0,
+            "--tach-noise: must be 0..100 rad/s");
+}
+
 pfr::mcu_config_t make_mcu_config(const RunOptions &o, int32_t run_id,
                                   const std::array<int32_t, 3> &initial, int32_t num_waypoints) {
     validate(o);

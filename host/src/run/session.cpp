@@ -43,7 +43,6 @@ const char *to_string(Outcome o) {
     return "?";
 }
 
-namespace {
 std::vector<JointPoint> to_joints(const std::vector<Vec3> &wps, double ro) {
     std::vector<JointPoint> out;
     out.reserve(wps.size());
@@ -56,6 +55,8 @@ std::vector<JointPoint> to_joints(const std::vector<Vec3> &wps, double ro) {
     }
     return out;
 }
+
+namespace {
 
 // Room for `n` trace samples, once, up front: growing by doubling copied the trace about twice
 // and touched twice the memory. Untouched capacity costs no memory. The buffer is then filled

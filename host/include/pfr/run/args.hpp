@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
 
 #include "pfr/run/eventlog.hpp"
 #include "pfr/run/hil.hpp"
@@ -56,6 +57,10 @@ int32_t fresh_run_id();
 // file/line/key or option for bad input.
 RunSpec make_spec(const RunArgs &a);
 HilOptions make_hil_options(const RunArgs &a);
+// The arguments `pfr run --mode hil` gives the pfr-plant it starts: every run and HIL option of
+// `a` (add_run_options, add_hil_options: an option added there is forwarded here), a run id
+// (a fresh one unless set) and --progress.
+std::vector<std::string> plant_node_argv(const RunArgs &a);
 // The run's options as JSON (for run_info_t and summary.json's "config").
 std::string options_json(const RunArgs &a, const RunSpec &spec);
 // Sends every message of `session` to `log`, starting with the run_info_t record (mode sil/hil).

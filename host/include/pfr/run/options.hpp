@@ -7,6 +7,7 @@
 #include <string>
 
 #include "pfr/mcu_config_t.hpp"
+#include "pfr/plant/sensors.hpp"
 #include "pfr/run/trace.hpp"
 
 namespace pfr::run {
@@ -36,6 +37,8 @@ struct RunOptions {
 
 // Throws std::invalid_argument naming the option ("--tv: ...") when a value is out of range.
 void validate(const RunOptions &opt);
+// The same for the sensor options (named as pfr run's --encoder-counts, --tach-noise, ...).
+void validate(const plant::SensorOptions &sensors);
 
 // The MCU configuration for a run: the listing's gains (ctl_config_default) with the run's
 // timing and sequencer settings, in the firmware's fixed-point integers.

@@ -35,6 +35,9 @@ enum class Outcome {
 const char *to_string(Outcome o);
 
 // Everything a run needs. Waypoints are tip positions in inches (cartesian robot).
+// Tip waypoints (inches) as the joint references the MCU gets: motor rad = tip / RO, in q16.
+std::vector<JointPoint> to_joints(const std::vector<Vec3> &wps, double ro);
+
 struct RunSpec {
     std::string name;
     std::vector<Vec3> waypoints_in;
