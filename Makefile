@@ -38,14 +38,8 @@ pil-demo: build firmware
 	$(BUILD)/bin/pfr run circle --mode pil --out out/pil-demo
 
 format:
-	@command -v clang-format >/dev/null || { echo "make pil-demo: build firmware
-	$(BUILD)/bin/pfr run circle --mode pil --out out/pil-demo
-
-format: needs clang-format (apt-get install clang-format)" >&2; exit 1; }
-	@command -v git >/dev/null || { echo "make pil-demo: build firmware
-	$(BUILD)/bin/pfr run circle --mode pil --out out/pil-demo
-
-format: needs git (it formats the tracked sources)" >&2; exit 1; }
+	@command -v clang-format >/dev/null || { echo "make format: needs clang-format (apt-get install clang-format)" >&2; exit 1; }
+	@command -v git >/dev/null || { echo "make format: needs git (it formats the tracked sources)" >&2; exit 1; }
 	git ls-files '*.c' '*.h' '*.cpp' '*.hpp' | xargs clang-format -i
 
 clean:
