@@ -2,7 +2,7 @@
 # with cmake/arm-none-eabi.cmake (see `make firmware`).
 # SPDX-License-Identifier: MIT
 cmake_minimum_required(VERSION 3.20)
-project(pfr LANGUAGES C CXX)
+project(pfr VERSION 0.4.0 LANGUAGES C CXX)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)

@@ -25,7 +25,7 @@ firmware: deps
 test: build firmware
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
 
-bench: build
+bench: build firmware
 	tools/bench.sh $(BUILD)
 
 demo: build
@@ -44,3 +44,22 @@ format:
 
 clean:
 	rm -rf $(BUILD)
+
+# Debugging the board image: `make qemu` runs $(IMAGE) (pfr-fw: the boot self-check; pfr-fw-echo,
+# pfr-fw-app: see firmware/port/lm3s6965) on QEMU's lm3s6965evb, halted before its first
+# instruction (-S) until a debugger attaches on localhost:$(GDB_PORT); UART0 is this terminal,
+# Ctrl-A X quits. `make gdb` from a second terminal is that debugger, with the same image's symbols.
+# The stub listens on localhost only (QEMU's -s would listen on every interface, and with
+# semihosting a debugger can make the guest write files on this machine). Semihosting stays with
+# QEMU (target=native), as in tests/board, instead of moving to gdb once it attaches, so the
+# self-check's exit ends QEMU the same way with or without a debugger.
+IMAGE ?= pfr-fw
+GDB_PORT ?= 1234
+.PHONY: qemu gdb
+
+qemu: firmware
+	qemu-system-arm -M lm3s6965evb -nographic -semihosting-config enable=on,target=native \
+	  -kernel $(BUILD)/arm/$(IMAGE).elf -gdb tcp:localhost:$(GDB_PORT) -S
+
+gdb: firmware
+	gdb-multiarch $(BUILD)/arm/$(IMAGE).elf -ex 'target remote localhost:$(GDB_PORT)'

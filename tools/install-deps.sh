@@ -17,7 +17,7 @@ PKGS=(
   libmuparser-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi
-  qemu-system-arm
+  qemu-system-arm gdb-multiarch
   iproute2 util-linux
 )
 

@@ -10,6 +10,19 @@ void app_init(app_t *a, uint32_t watchdog_us) {
     a->chunk_ack = -1;
     a->watchdog_us = watchdog_us;
     a->ctl.seq.state = SEQ_IDLE;
+    /* The cheapest of a few back-to-back reads is what one timing costs beyond the tick. */
+    a->cycles_overhead = UINT32_MAX;
+    for (int i = 0; i < 4; i++) {
+        const uint32_t irq = hal_irq_save();
+        const uint32_t c0 = hal_cycles();
+        const uint32_t d = hal_cycles() - c0;
+        hal_irq_restore(irq);
+        a->cycles_overhead = d < a->cycles_overhead ? d : a->cycles_overhead;
+    }
+}
+
+static int32_t clamp_i32(uint64_t v) {
+    return v > (uint64_t)INT32_MAX ? INT32_MAX : (int32_t)v;
 }
 
 void app_status(const app_t *a, uint32_t now_us, pfr_mcu_status_t *st) {
@@ -27,6 +40,16 @@ void app_status(const app_t *a, uint32_t now_us, pfr_mcu_status_t *st) {
     st->watchdog_trips = a->watchdog_trips;
     st->rx_rejected = a->rx_rejected;
     st->rx_stale = a->rx_stale;
+    hal_link_stats_t ls;
+    hal_link_stats(&ls);
+    for (uint32_t i = 0; i < HAL_LINK_BAD_REASONS; i++) {
+        st->link_bad[i] = clamp_i32(ls.bad[i]);
+    }
+    st->link_rx_lost = clamp_i32(ls.rx_lost);
+    st->counter_hz = clamp_i32(hal_cycles_hz());
+    st->tick_cycles_max = clamp_i32(a->tick_cycles_max);
+    st->tick_cycles_sum = (int64_t)a->tick_cycles_sum;
+    st->tick_cycles_n = (int64_t)a->tick_cycles_n;
 }
 
 void app_on_config(app_t *a, const pfr_mcu_config_t *m, pfr_mcu_status_t *status) {
@@ -169,7 +192,19 @@ bool app_on_state(app_t *a, const pfr_sensor_state_t *m, uint32_t now_us,
         in.vel[j] = m->vel[j];
     }
     ctl_output_t o;
-    ctl_tick(&a->ctl, &in, &o);
+    if (hal_cycles_hz() != 0u) {
+        const uint32_t irq = hal_irq_save();
+        const uint32_t c0 = hal_cycles();
+        ctl_tick(&a->ctl, &in, &o);
+        const uint32_t d = hal_cycles() - c0;
+        hal_irq_restore(irq);
+        const uint32_t c = d > a->cycles_overhead ? d - a->cycles_overhead : 0u;
+        a->tick_cycles_max = c > a->tick_cycles_max ? c : a->tick_cycles_max;
+        a->tick_cycles_sum += c;
+        a->tick_cycles_n++;
+    } else {
+        ctl_tick(&a->ctl, &in, &o);
+    }
     fill_command(a, m, &o, cmd);
     a->last_cmd = *cmd;
     a->have_last = true;
@@ -259,7 +294,8 @@ void app_dispatch(app_t *a, hal_channel_t ch, const uint8_t *buf, uint32_t len, 
 }
 
 void app_run(app_t *a) {
-    static uint8_t rx_buf[1024];
+    /* The largest message is a waypoint chunk, 416 B (tests/link checks LINK_MAX_PAYLOAD is it). */
+    static uint8_t rx_buf[512];
     uint32_t last_status_us = hal_time_us();
     for (;;) {
         hal_channel_t ch = HAL_CH_COUNT;

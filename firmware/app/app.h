@@ -38,7 +38,13 @@ typedef struct {
     /* Counters of ignored input. */
     int32_t rx_rejected;
     int32_t rx_stale;
-    uint8_t tx_buf[512]; /* encoding buffer for replies (messages are < 256 B) */
+    /* ctl_tick's cost since the configuration, in hal_cycles() counts (when the port has a
+     * counter): the counter's own read cost, measured at app_init, is subtracted. */
+    uint32_t cycles_overhead;
+    uint32_t tick_cycles_max;
+    uint64_t tick_cycles_sum;
+    uint64_t tick_cycles_n;
+    uint8_t tx_buf[512]; /* encoding buffer for replies (the largest message is 416 B) */
 } app_t;
 
 void app_init(app_t *a, uint32_t watchdog_us);

@@ -64,7 +64,10 @@ static q32_t kmt_of(q16_t km, uint32_t tick_ns) {
  * 2 and 2^8 is 2*KM*VSAT*2^40 <= 2^58.6, whose square root is A*2^20. Rounded to nearest. */
 static int64_t ak1_of(q16_t km, q16_t vsat, q16_t k1) {
     const uint64_t x = (2u * (uint64_t)(uint32_t)km * (uint64_t)(uint32_t)vsat) << 8;
-    uint64_t a = fix_isqrt64(x);
+    /* The fast square root (bit-identical to fix_isqrt64): this runs inside ctl_tick whenever KM
+     * changes (scheduled per waypoint, or adapted), where the bitwise loop was ~700 Cortex-M3
+     * instructions a joint (tools/pil-profile, README "PIL"). */
+    uint64_t a = fix_isqrt64_fast(x);
     if (x > a * a + a) {
         a++;
     }

@@ -23,7 +23,9 @@ void hal_init(void);
 
 /* Free-running microsecond clock; wraps. Compare only with hal_time_before(). */
 uint32_t hal_time_us(void);
-static inline bool hal_time_before(uint32_t a, uint32_t b) { return (int32_t)(a - b) < 0; }
+static inline bool hal_time_before(uint32_t a, uint32_t b) {
+    return (int32_t)(a - b) < 0;
+}
 
 /* Waits up to timeout_us for one message. Returns its length (>= 0) and sets *ch, 0 with
  * *ch = HAL_CH_COUNT on timeout, or -1 on a transport error. A message longer than cap is
@@ -32,6 +34,26 @@ int32_t hal_recv(hal_channel_t *ch, uint8_t *buf, uint32_t cap, uint32_t timeout
 
 /* Sends one message; returns 0 or -1. */
 int32_t hal_send(hal_channel_t ch, const uint8_t *buf, uint32_t len);
+
+/* Counters of a port's serial link, for mcu_status_t; all zero on a port without framing. */
+#define HAL_LINK_BAD_REASONS 5u /* firmware/link/link.h: crc, cobs, too long, too short, channel   \
+                                 */
+typedef struct {
+    uint32_t bad[HAL_LINK_BAD_REASONS]; /* frames dropped by reason */
+    uint32_t rx_lost;                   /* bytes lost before framing (RX ring full, line errors) */
+} hal_link_stats_t;
+void hal_link_stats(hal_link_stats_t *out);
+
+/* A free-running cycle counter (wraps at 2^32) counting hal_cycles_hz() per second, to time the
+ * control tick on the target; hal_cycles_hz() == 0: the port has none (the tick is not timed). */
+uint32_t hal_cycles(void);
+uint32_t hal_cycles_hz(void);
+/* Masks interrupts around a timed section, so its count is its own (no interrupt service in it)
+ * and, under QEMU -icount, the same on every run; returns the state for hal_irq_restore. A
+ * board's interrupts only wait: the UART FIFO holds 16 bytes (1.4 ms at 115200 baud) and a
+ * pending SysTick is counted by the clock. No-ops on the host ports. */
+uint32_t hal_irq_save(void);
+void hal_irq_restore(uint32_t state);
 
 /* A line of text for a person (banner, fault reasons): UART0 on a board, stderr on the host. */
 void hal_console(const char *line);

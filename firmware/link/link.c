@@ -35,7 +35,7 @@
  * (twice AND, LDR, EOR with a shifted operand; arm-none-eabi-objdump -d of link_crc32c,
  * MinSizeRel), ~16 cycles on a Cortex-M3 (LDR 2, taken branch 2-3). Bitwise it would be ~40 a
  * byte; a 256-entry table ~7, for 1 KiB of the 16 KiB flash budget instead of 64 B. At 115200
- * baud a byte is ~1040 cycles of the 12 MHz core, so the CRC is ~1.5 % of the line time; one
+ * baud a byte is ~4340 cycles of the 50 MHz core, so the CRC is ~0.4 % of the line time; one
  * lock-step tick (58 decoded bytes in, 105 out) is ~1800 CRC instructions, in the main loop, not
  * in ctl_tick. The whole of this file is 650 B of flash (arm-none-eabi-size, MinSizeRel).
  */

@@ -8,10 +8,15 @@ root=$1
 build=$2
 out=$3
 rm -f "$out"
-"$root/tools/bench.sh" "$build" "$out" >/dev/null
+# The PIL benchmark on a 3-point path instead of the circle: that it runs, in seconds.
+short=$(mktemp --suffix=.toml)
+trap 'rm -f "$short"' EXIT
+printf 'max_step = 0.02\n[[segment]]\nkind = "line"\nto = [0.05, 0.03, 0.04]\n' >"$short"
+PFR_BENCH_PIL_PATH=$short "$root/tools/bench.sh" "$build" "$out" >/dev/null
 for k in sil_real_time_factor sil_core_real_time_factor artic_sil_real_time_factor ctl_tick_ns \
   plant_steps_per_s \
-  path_points_per_s report_s lcm_round_trips_per_s hil_ticks_per_s hil_vs_lcm; do
+  path_points_per_s report_s lcm_round_trips_per_s hil_ticks_per_s hil_vs_lcm \
+  pil_ticks_per_s pil_cycles_per_tick_max pil_cycles_per_tick_mean; do
   grep -q "\"$k\":" "$out" || { echo "bench_smoke: $k missing from $out" >&2; exit 1; }
 done
 echo "bench_smoke: every benchmark ran ($out)"

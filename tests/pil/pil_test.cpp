@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -154,25 +155,6 @@ nlohmann::json read_json(const std::string &path) {
     return ::testing::AssertionSuccess();
 }
 
-// The largest rx_rejected the MCU reported in the log's PFR_STATUS events.
-int32_t max_rx_rejected(const std::string &log_path) {
-    lcm::LogFile log(log_path, "r");
-    int32_t best = -1;
-    if (!log.good()) {
-        ADD_FAILURE() << "cannot open " << log_path;
-        return best;
-    }
-    for (const lcm::LogEvent *ev = log.readNextEvent(); ev != nullptr; ev = log.readNextEvent()) {
-        if (ev->channel == PFR_CH_STATUS) {
-            pfr::mcu_status_t st{};
-            if (st.decode(ev->data, 0, ev->datalen) >= 0) {
-                best = std::max(best, st.rx_rejected);
-            }
-        }
-    }
-    return best;
-}
-
 struct PilRun {
     nlohmann::json plant;  // pfr-plant's plant.json
     nlohmann::json bridge; // pfr-pil --stats
@@ -229,20 +211,25 @@ void run_pil(const TempDir &tmp, const std::string &path,
 // ---------------------------------------------------------------------------------------------
 // 1. The loop closed through the Cortex-M3 image: the same command stream as SIL.
 
-// GIVEN linear-1 (position method, STEP) in SIL, WHEN the same run goes through pfr-plant and
-// pfr-pil with the app image under QEMU, THEN it completes, every waypoint is done once in
-// order, ticks and command_hash equal SIL's; the board's banner reached stderr, no bad frame
-// came from the board, and the bridge and QEMU end on SIGTERM.
-TEST(PilQemu, Linear1SameCommandHashAsSil) {
+// GIVEN linear-1 (position method, STEP) with noisy encoders and tachs in SIL, WHEN the same run
+// goes through pfr-plant and pfr-pil with the bridge flipping bytes at P = 1e-3 both ways, THEN
+// it still completes, every waypoint once in order, with SIL's ticks and command hash (lost
+// commands are re-requested with the same noisy state, lost chunks re-sent); both ends counted
+// bad frames: the bridge's decoder, and the board's link decoder (its last status in the log).
+TEST(PilQemu, Linear1NoisySensorsCorruptLineSameHashAsSil) {
     ASSERT_TRUE(have_board());
     pfr::run::enter_private_netns();
     TempDir tmp;
-    Child sil(kPfr,
-              {"run", "linear-1", "--mode", "sil", "--out", tmp / "sil", "--no-report", "-q"});
+    const std::vector<std::string> noise = {"--encoder-noise", "2e-4", "--tach-noise", "0.02",
+                                            "--sensor-seed",   "5"};
+    std::vector<std::string> sa = {"run",   "linear-1",  "--mode",      "sil",
+                                   "--out", tmp / "sil", "--no-report", "-q"};
+    sa.insert(sa.end(), noise.begin(), noise.end());
+    Child sil(kPfr, sa);
     ASSERT_EQ(sil.wait(), 0);
     const auto s = read_json(tmp / "sil/summary.json");
     PilRun r;
-    run_pil(tmp, "linear-1", {}, {}, &r);
+    run_pil(tmp, "linear-1", noise, {"--corrupt", "1e-3", "--seed", "7"}, &r);
     if (HasFatalFailure()) {
         return;
     }
@@ -254,62 +241,40 @@ TEST(PilQemu, Linear1SameCommandHashAsSil) {
               s.value("command_hash", std::string("sil?")));
     EXPECT_EQ(r.plant.value("command_hash", std::string("pil?")),
               pfr::run::hash_hex(r.log.command_hash));
+    // The noise is on: the same path without it has another hash.
+    Child clean(kPfr,
+                {"run", "linear-1", "--mode", "sil", "--out", tmp / "clean", "--no-report", "-q"});
+    ASSERT_EQ(clean.wait(), 0);
+    EXPECT_NE(read_json(tmp / "clean/summary.json").value("command_hash", std::string()),
+              s.value("command_hash", std::string()));
     EXPECT_NE(r.bridge_err.find("pfr-pil: board: pfr-fw lm3s6965 "), std::string::npos);
-    const auto &bad = r.bridge["bad_frames_from_board"];
-    for (const auto &[k, v] : bad.items()) {
-        EXPECT_EQ(v.get<uint64_t>(), 0u) << "bad frames from the board: " << k;
-    }
-    const double ticks = r.plant.value("ticks", 0.0);
-    const double wall = r.plant.value("wall_time_s", 1.0);
-    std::printf(
-        "linear-1 PIL: %s, %.0f ticks, hash pil %s sil %s, %.2f s lock-step (%.0f ticks/s), "
-        "%.2f s in all; re-requests %llu, frames to/from board %llu/%llu, unanswered "
-        "%llu\n",
-        r.plant.value("outcome", std::string()).c_str(), ticks,
-        r.plant.value("command_hash", std::string()).c_str(),
-        s.value("command_hash", std::string()).c_str(), wall, ticks / wall, r.wall_s,
-        r.plant.value("rerequests", 0ull), r.bridge.value("frames_to_board", 0ull),
-        r.bridge.value("frames_from_board", 0ull), r.bridge.value("reply_timeouts", 0ull));
-}
-
-// GIVEN the same run with the bridge flipping bytes at P = 1e-3 both ways, THEN it still
-// completes with SIL's command hash (lost commands are re-requested, lost chunks re-sent); both
-// ends counted bad frames: the bridge's decoder, and the board (rx_rejected in its status).
-TEST(PilQemu, Linear1Corrupt1e3SameHash) {
-    ASSERT_TRUE(have_board());
-    pfr::run::enter_private_netns();
-    TempDir tmp;
-    Child sil(kPfr,
-              {"run", "linear-1", "--mode", "sil", "--out", tmp / "sil", "--no-report", "-q"});
-    ASSERT_EQ(sil.wait(), 0);
-    const auto s = read_json(tmp / "sil/summary.json");
-    PilRun r;
-    run_pil(tmp, "linear-1", {}, {"--corrupt", "1e-3", "--seed", "7"}, &r);
-    if (HasFatalFailure()) {
-        return;
-    }
-    EXPECT_EQ(r.plant.value("outcome", std::string()), "done");
-    EXPECT_TRUE(in_order(r.log.done_order, r.log.trace.waypoints_in.size()));
-    EXPECT_EQ(r.plant.value("command_hash", std::string("pil?")),
-              s.value("command_hash", std::string("sil?")));
     uint64_t host_bad = 0;
     for (const auto &[k, v] : r.bridge["bad_frames_from_board"].items()) {
         host_bad += v.get<uint64_t>();
     }
-    const int32_t board_bad = max_rx_rejected(tmp / "pil/run.lcmlog");
+    ASSERT_TRUE(r.log.have_status) << "no MCU status in the log";
+    int64_t board_bad = 0;
+    for (const int32_t n : r.log.last_status.link_bad) {
+        board_bad += n;
+    }
     EXPECT_GT(r.bridge.value("corrupted_to_board", 0ull), 0u);
     EXPECT_GT(r.bridge.value("corrupted_from_board", 0ull), 0u);
     EXPECT_GT(host_bad, 0u);
     EXPECT_GT(board_bad, 0);
+    // Every bad frame the board's decoder saw reached the app as a transport error.
+    EXPECT_GE(r.log.last_status.rx_rejected, board_bad);
     std::printf(
-        "linear-1 PIL at P = 1e-3: %s, hash pil %s sil %s, %.2f s; bytes flipped "
-        "to/from board %llu/%llu, bad frames counted by the bridge %llu, by the board "
-        "(rx_rejected, last status) %d, plant re-requests %llu\n",
+        "linear-1 PIL, noisy sensors, P = 1e-3: %s, hash pil %s sil %s, %.2f s; bytes flipped "
+        "to/from board %llu/%llu, bad frames counted by the bridge %llu, by the board %lld "
+        "(crc %d cobs %d too_long %d too_short %d channel %d), plant re-requests %llu\n",
         r.plant.value("outcome", std::string()).c_str(),
         r.plant.value("command_hash", std::string()).c_str(),
         s.value("command_hash", std::string()).c_str(), r.wall_s,
         r.bridge.value("corrupted_to_board", 0ull), r.bridge.value("corrupted_from_board", 0ull),
-        static_cast<unsigned long long>(host_bad), board_bad, r.plant.value("rerequests", 0ull));
+        static_cast<unsigned long long>(host_bad), static_cast<long long>(board_bad),
+        r.log.last_status.link_bad[0], r.log.last_status.link_bad[1], r.log.last_status.link_bad[2],
+        r.log.last_status.link_bad[3], r.log.last_status.link_bad[4],
+        r.plant.value("rerequests", 0ull));
 }
 
 // The children of pid (from /proc), e.g. the QEMU a pfr-pil started.
@@ -678,27 +643,103 @@ TEST(PilOptions, BadOptionsExitTwoMissingImageOne) {
     }
 }
 
-} // namespace
-
-// GIVEN a short path WHEN `pfr run PATH --mode pil` (pfr-plant and pfr-pil with the app image
-// under QEMU, in the run's own private network namespace) THEN it completes with every waypoint
-// once in order, the summary says mode "pil", and the command hash equals `--mode sil`'s.
-TEST(PilRun, PfrRunModePilGivesTheSilHash) {
-    ASSERT_TRUE(have_board());
-    TempDir tmp;
-    const std::string path = tmp / "short.toml";
-    std::ofstream(path) << "max_step = 0.01\n[[segment]]\nkind = \"line\"\nto = [0.05, 0.03, "
-                           "0.04]\n";
-    for (const char *mode : {"sil", "pil"}) {
-        Child c(kPfr, {"run", path, "--mode", mode, "--out", tmp / mode, "--no-report", "-q"});
-        ASSERT_EQ(c.wait(), 0) << mode;
+// `pfr run PATH --mode M` for sil, hil and pil (each in its own private network namespace,
+// which pfr run makes); returns the three summaries.
+std::map<std::string, nlohmann::json> run_three_modes(const TempDir &tmp, const std::string &path,
+                                                      const std::vector<std::string> &opts) {
+    std::map<std::string, nlohmann::json> out;
+    for (const char *mode : {"sil", "hil", "pil"}) {
+        std::vector<std::string> a = {"run",   path,       "--mode",      mode,
+                                      "--out", tmp / mode, "--no-report", "-q"};
+        a.insert(a.end(), opts.begin(), opts.end());
+        Child c(kPfr, a);
+        EXPECT_EQ(c.wait(), 0) << mode;
+        out[mode] = read_json(tmp / (std::string(mode) + "/summary.json"));
     }
-    const auto s = read_json(tmp / "sil/summary.json");
-    const auto p = read_json(tmp / "pil/summary.json");
+    return out;
+}
+
+// What every PIL summary must say of the board over a clean line: the run completed, both
+// ends' link decoders saw no bad frame and the board lost no byte, and ctl_tick was timed on
+// every tick: its mean within one control tick at 50 MHz (50 us is 2500 cycles, and a Cortex-M3
+// needs at least one per instruction), its max within max_bound instructions.
+void expect_clean_pil_summary(const nlohmann::json &p, double max_bound) {
     EXPECT_EQ(p.value("mode", std::string()), "pil");
     EXPECT_EQ(p.value("outcome", std::string()), "done");
     EXPECT_TRUE(p.value("every_waypoint_once_in_order", false));
-    EXPECT_EQ(p.value("ticks", 0ull), s.value("ticks", 1ull));
-    EXPECT_EQ(p.value("command_hash", std::string("pil?")),
-              s.value("command_hash", std::string("sil?")));
+    ASSERT_TRUE(p.contains("mcu")) << p.dump(2);
+    const auto &m = p["mcu"];
+    for (const auto &[k, v] : m["link_bad_frames"].items()) {
+        EXPECT_EQ(v.get<int64_t>(), 0) << "bad frames at the board: " << k;
+    }
+    EXPECT_EQ(m.value("link_rx_lost", -1), 0);
+    EXPECT_EQ(m.value("watchdog_trips", -1), 0);
+    EXPECT_EQ(m.value("ticks", 0ll), p.value("ticks", 1ll));
+    ASSERT_TRUE(p.contains("bridge"));
+    for (const auto &[k, v] : p["bridge"]["bad_frames_from_board"].items()) {
+        EXPECT_EQ(v.get<uint64_t>(), 0u) << "bad frames from the board: " << k;
+    }
+    EXPECT_EQ(p["bridge"].value("icount_shift", -1), 5);
+    ASSERT_TRUE(p.contains("mcu_cycles_per_tick"));
+    const auto &c = p["mcu_cycles_per_tick"];
+    EXPECT_EQ(m["tick_counts"].value("n", 0ll), p.value("ticks", 1ll)) << "every tick timed";
+    EXPECT_EQ(m["tick_counts"].value("counter_hz", 0), 50000000);
+    EXPECT_GT(c.value("mean", 0.0), 100.0); // a 3-joint tick is hundreds of instructions
+    EXPECT_LE(c.value("mean", 0.0), c.value("max", 0.0));
+    EXPECT_LT(c.value("mean", 1e9), 2500.0);
+    EXPECT_LT(c.value("max", 1e9), max_bound);
+    std::printf(
+        "%s PIL: %lld ticks, wall %.2f s (%.0f ticks/s), instructions per tick mean %.1f "
+        "max %.1f (%.0f%% of a 50 us tick at 50 MHz)\n",
+        p.value("path", std::string()).c_str(), p.value("ticks", 0ll), p.value("wall_time_s", 0.0),
+        p.value("ticks", 0.0) / std::max(p.value("wall_time_s", 1.0), 1e-9), c.value("mean", 0.0),
+        c.value("max", 0.0), 100.0 * c.value("fraction_of_tick_at_50mhz_max", 0.0));
 }
+
+// GIVEN the circle (velocity method, 503 points) WHEN `pfr run circle` in sil, hil and pil
+// THEN all three complete with the same ticks and command hash, and the PIL summary carries the
+// board's clean link counters and its measured tick cost.
+TEST(PilRun, CircleSilHilPilSameHash) {
+    ASSERT_TRUE(have_board());
+    TempDir tmp;
+    auto s = run_three_modes(tmp, "circle", {});
+    if (HasFailure()) {
+        return;
+    }
+    for (const char *mode : {"hil", "pil"}) {
+        EXPECT_EQ(s[mode].value("command_hash", std::string(mode)),
+                  s["sil"].value("command_hash", std::string("sil?")))
+            << mode;
+        EXPECT_EQ(s[mode].value("ticks", 0ull), s["sil"].value("ticks", 1ull)) << mode;
+    }
+    // The cartesian circle's costliest tick fits in one 50 us tick at 50 MHz (measured 1456).
+    expect_clean_pil_summary(s["pil"], 2500.0);
+}
+
+// GIVEN a short articulated move (15 joint waypoints, velocity method, 0.3 s interval, the
+// listing's dynamics) WHEN run in sil, hil and pil THEN the same ticks and command hash: the
+// scheduled KM chunks and the resync of Ch. VII go through the board as through pfr-mcu.
+TEST(PilRun, ArticulatedSilHilPilSameHash) {
+    ASSERT_TRUE(have_board());
+    TempDir tmp;
+    const std::string path = tmp / "short.toml";
+    std::ofstream(path) << "max_step = 0.02\n[spherical]\nlimit = true\n[[segment]]\n"
+                           "kind = \"line\"\nto = [0.3, 0.3, 0.3]\n";
+    auto s = run_three_modes(tmp, path, {"--robot", "articulated"});
+    if (HasFailure()) {
+        return;
+    }
+    EXPECT_EQ(s["sil"].value("robot", std::string()), "articulated");
+    EXPECT_EQ(s["sil"].value("points", 0), 15);
+    for (const char *mode : {"hil", "pil"}) {
+        EXPECT_EQ(s[mode].value("command_hash", std::string(mode)),
+                  s["sil"].value("command_hash", std::string("sil?")))
+            << mode;
+        EXPECT_EQ(s[mode].value("ticks", 0ull), s["sil"].value("ticks", 1ull)) << mode;
+    }
+    // Over budget, measured 2926: at a waypoint switch the pose-scheduled KM of each joint is
+    // converted in the tick (servo_set_km); a regression bound until issue 15 cuts it.
+    expect_clean_pil_summary(s["pil"], 3200.0);
+}
+
+} // namespace

@@ -149,3 +149,24 @@ void hal_host_counters(uint32_t *dropped, uint32_t *duplicated, uint32_t *overfl
     *duplicated = g.duplicated;
     *overflow = g.overflow;
 }
+
+/* No framing and no cycle counter here (pfr-mcu talks LCM): zeros, the tick is not timed; no interrupts. */
+void hal_link_stats(hal_link_stats_t *out) {
+    memset(out, 0, sizeof(*out));
+}
+
+uint32_t hal_cycles(void) {
+    return 0u;
+}
+
+uint32_t hal_cycles_hz(void) {
+    return 0u;
+}
+
+uint32_t hal_irq_save(void) {
+    return 0u;
+}
+
+void hal_irq_restore(uint32_t state) {
+    (void)state;
+}

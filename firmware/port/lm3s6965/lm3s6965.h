@@ -5,13 +5,23 @@
 
 #include <stdint.h>
 
-/* System clock in Hz. Default 12000000: the chip leaves reset on its internal oscillator
- * (12 MHz nominal, +-30% on silicon) and this port does not touch RCC/PLL yet. QEMU's
- * lm3s6965evb clocks the core at 200 MHz / (SYSDIV + 1) = 12.5 MHz from the reset RCC value, so
- * hal_time_us() runs ~4% fast there (measured: 4 s counted in ~3.86 s of host time). Nothing in
- * the self-test depends on absolute time. Must be a multiple of 1000. */
+/* System clock in Hz: 50 MHz, the LM3S6965's maximum, which clock.c sets up from the PLL (400 MHz
+ * VCO / 2 / SYSDIV 4) on the EVB's 8 MHz crystal. QEMU's lm3s6965evb derives its clock from the
+ * same RCC SYSDIV field (200 MHz / (SYSDIV + 1)), so it runs at exactly 50 MHz too. Must be a
+ * multiple of 1000; change LM3S_RCC_SYSDIV with it. */
 #ifndef LM3S_SYSCLK_HZ
-#define LM3S_SYSCLK_HZ 12000000u
+#define LM3S_SYSCLK_HZ 50000000u
+#endif
+/* RCC.SYSDIV for LM3S_SYSCLK_HZ: divide the 200 MHz PLL output by SYSDIV + 1. */
+#ifndef LM3S_RCC_SYSDIV
+#define LM3S_RCC_SYSDIV 3u
+#endif
+_Static_assert(200000000u / (LM3S_RCC_SYSDIV + 1u) == LM3S_SYSCLK_HZ,
+               "LM3S_SYSCLK_HZ must be 200 MHz / (LM3S_RCC_SYSDIV + 1)");
+/* RCC.XTAL code of the crystal on the main oscillator (datasheet, RCC register): 0xE = 8 MHz, the
+ * LM3S6965 EVB's. */
+#ifndef LM3S_RCC_XTAL
+#define LM3S_RCC_XTAL 0xEu
 #endif
 
 /* UART0 line rate in baud. Default 115200; QEMU ignores it. */
@@ -47,6 +57,21 @@ static inline uint32_t mmio_read(uint32_t addr) {
 #define SYSCTL_RCGC1_UART0 (1u << 0)
 #define SYSCTL_RCGC2 0x400FE108u /* run-mode clock gating 2 */
 #define SYSCTL_RCGC2_GPIOA (1u << 0)
+
+#define SYSCTL_RIS 0x400FE050u       /* raw interrupt status */
+#define SYSCTL_RIS_PLLLRIS (1u << 6) /* the PLL has locked */
+#define SYSCTL_MISC 0x400FE058u      /* masked interrupt status and clear: write 1 to clear */
+#define SYSCTL_RCC 0x400FE060u       /* run-mode clock configuration */
+#define SYSCTL_RCC_MOSCDIS (1u << 0)
+#define SYSCTL_RCC_OSCSRC_MASK (3u << 4) /* 0: main oscillator */
+#define SYSCTL_RCC_XTAL_SHIFT 6u
+#define SYSCTL_RCC_XTAL_MASK (0xFu << 6)
+#define SYSCTL_RCC_BYPASS (1u << 11)
+#define SYSCTL_RCC_OEN (1u << 12)   /* 1: PLL output disabled */
+#define SYSCTL_RCC_PWRDN (1u << 13) /* 1: PLL powered down */
+#define SYSCTL_RCC_USESYSDIV (1u << 22)
+#define SYSCTL_RCC_SYSDIV_SHIFT 23u
+#define SYSCTL_RCC_SYSDIV_MASK (0xFu << 23)
 
 /* GPIO port A: PA0 = U0Rx, PA1 = U0Tx as the alternate function. */
 #define GPIOA_AFSEL 0x40004420u

@@ -5,9 +5,11 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "clock.h"
 #include "fmt.h"
 #include "hal.h"
 #include "link.h"
+#include "lm3s6965.h"
 #include "selftest.h"
 #include "semihost.h"
 #include "systick.h"
@@ -31,13 +33,34 @@
 #include "app.h"
 #endif
 
+static bool s_pll_locked;
+
 void hal_init(void) {
+    s_pll_locked = clock_init();
     systick_init();
     uart0_init();
 }
 
 uint32_t hal_time_us(void) {
     return systick_us();
+}
+
+/* SysTick counts the processor clock. Under QEMU with -icount shift=N (pfr-pil), virtual time
+ * advances 2^N ns per instruction, so a count here is instructions * 2^N / 20 ns. */
+uint32_t hal_cycles(void) {
+    return systick_cycles();
+}
+
+uint32_t hal_cycles_hz(void) {
+    return LM3S_SYSCLK_HZ;
+}
+
+uint32_t hal_irq_save(void) {
+    return irq_save();
+}
+
+void hal_irq_restore(uint32_t state) {
+    irq_restore(state);
 }
 
 /* The framed link on UART0 (firmware/link: COBS + CRC-32C around [channel, lcm-gen encoding]).
@@ -99,6 +122,17 @@ int32_t hal_send(hal_channel_t ch, const uint8_t *buf, uint32_t len) {
     return 0;
 }
 
+void hal_link_stats(hal_link_stats_t *out) {
+    _Static_assert(HAL_LINK_BAD_REASONS == (uint32_t)LINK_STATUS_COUNT - (uint32_t)LINK_BAD_CRC,
+                   "hal_link_stats_t.bad[] is link.h's LINK_BAD_* in order");
+    for (uint32_t i = 0u; i < HAL_LINK_BAD_REASONS; i++) {
+        out->bad[i] = s_rx.count[(uint32_t)LINK_BAD_CRC + i];
+    }
+    uart0_stats_t u;
+    uart0_stats(&u);
+    out->rx_lost = u.rx_ring_full + u.rx_line;
+}
+
 void hal_console(const char *line) {
     size_t len = 0u;
     while (line[len] != '\0') {
@@ -116,6 +150,9 @@ static void banner(const char *suffix) {
     fmt_str(&l, PFR_FW_VERSION);
     fmt_str(&l, suffix);
     hal_console(l.text);
+    if (!s_pll_locked) {
+        hal_console("clock: the PLL did not lock; running on the crystal, times are off");
+    }
 }
 
 #if PFR_FW_APP

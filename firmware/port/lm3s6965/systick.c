@@ -33,18 +33,33 @@ void systick_init(void) {
     }
 }
 
-uint32_t systick_us(void) {
-    /* With interrupts masked, a reload that has happened but not yet been counted shows as a
-     * pending SysTick; count it here and re-read the counter, which is then past the reload. */
+/* The millisecond count and the counter value of one instant. With interrupts masked, a reload
+ * that has happened but not yet been counted shows as a pending SysTick; count it here and
+ * re-read the counter, which is then past the reload. */
+static void sample(uint32_t *ms, uint32_t *cycles_into_ms) {
     const uint32_t primask = irq_save();
-    uint32_t ms = s_ms;
+    uint32_t m = s_ms;
     uint32_t cvr = mmio_read(SYST_CVR);
     if ((mmio_read(SCB_ICSR) & SCB_ICSR_PENDSTSET) != 0u) {
-        ms += 1u;
+        m += 1u;
         cvr = mmio_read(SYST_CVR);
     }
     irq_restore(primask);
-    const uint32_t elapsed = (SYSTICK_CYCLES_PER_MS - 1u) - cvr; /* cycles into this ms */
+    *ms = m;
+    *cycles_into_ms = (SYSTICK_CYCLES_PER_MS - 1u) - cvr;
+}
+
+uint32_t systick_us(void) {
+    uint32_t ms, cyc;
+    sample(&ms, &cyc);
     /* ms * 1000 wraps modulo 2^32 exactly like the us count, so the result is continuous. */
-    return ms * 1000u + (elapsed * 1000u) / SYSTICK_CYCLES_PER_MS;
+    return ms * 1000u + (cyc * 1000u) / SYSTICK_CYCLES_PER_MS;
+}
+
+uint32_t systick_cycles(void) {
+    uint32_t ms, cyc;
+    sample(&ms, &cyc);
+    /* Continuous modulo 2^32 only while ms * SYSTICK_CYCLES_PER_MS is: differences of two reads
+     * are right while they are < 2^32 cycles apart (85.9 s at 50 MHz). */
+    return ms * SYSTICK_CYCLES_PER_MS + cyc;
 }

@@ -11,4 +11,7 @@ void systick_init(void);
 /* Microseconds since systick_init(); wraps every 2^32 us (71.6 min). */
 uint32_t systick_us(void);
 
+/* Processor clock cycles since systick_init(), modulo 2^32 (see systick.c for the range). */
+uint32_t systick_cycles(void);
+
 #endif

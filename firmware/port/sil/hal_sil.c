@@ -58,3 +58,24 @@ uint32_t hal_sil_take(hal_sil_msg_t *out, uint32_t max) {
 uint32_t hal_sil_overflow(void) {
     return g.overflow;
 }
+
+/* No framing and no cycle counter here (SIL): zeros, the tick is not timed; no interrupts. */
+void hal_link_stats(hal_link_stats_t *out) {
+    memset(out, 0, sizeof(*out));
+}
+
+uint32_t hal_cycles(void) {
+    return 0u;
+}
+
+uint32_t hal_cycles_hz(void) {
+    return 0u;
+}
+
+uint32_t hal_irq_save(void) {
+    return 0u;
+}
+
+void hal_irq_restore(uint32_t state) {
+    (void)state;
+}

@@ -1,6 +1,7 @@
 // pfr-bench-merge: merges the benchmarks' JSON objects into one (build/bench.json): the headline
 // figures at the top level, each benchmark's full output under its name; adds the HIL lock-step
-// tick rate from a HIL run's summary.json and its ratio to the raw LCM ping-pong rate.
+// tick rate from a HIL run's summary.json and its ratio to the raw LCM ping-pong rate, and from a
+// PIL run's the PIL tick rate and the Cortex-M3 cost of ctl_tick (QEMU instructions per tick).
 // SPDX-License-Identifier: MIT
 #include <cstdio>
 #include <fstream>
@@ -13,16 +14,18 @@ int main(int argc, char **argv) {
     for (int i = 1; i < argc; i++) {
         std::string a = argv[i];
         if (a == "--help" || a == "-h") {
-            std::printf("Usage: pfr-bench-merge NAME=FILE.json... [--hil-summary SUMMARY.json]\n");
+            std::printf("Usage: pfr-bench-merge NAME=FILE.json... [--hil-summary SUMMARY.json] "
+                        "[--pil-summary SUMMARY.json]\n");
             return 0;
         }
         const bool hil = a == "--hil-summary";
-        if (hil && ++i >= argc) {
-            std::cerr << "pfr-bench-merge: --hil-summary needs a file\n";
+        const bool pil = a == "--pil-summary";
+        if ((hil || pil) && ++i >= argc) {
+            std::cerr << "pfr-bench-merge: " << a << " needs a file\n";
             return 2;
         }
         std::string name, file = argv[i];
-        if (!hil) {
+        if (!hil && !pil) {
             const auto eq = file.find('=');
             if (eq == std::string::npos) {
                 std::cerr << "pfr-bench-merge: expected NAME=FILE, got " << file << "\n";
@@ -43,6 +46,16 @@ int main(int argc, char **argv) {
             out["hil_ticks_per_s"] = wall > 0 ? ticks / wall : 0.0;
             out["hil_ticks"] = ticks;
             out["hil_command_hash"] = j.value("command_hash", std::string());
+        } else if (pil) {
+            const double wall = j.value("wall_time_s", 0.0);
+            const double ticks = j.value("ticks", 0.0);
+            out["pil_ticks_per_s"] = wall > 0 ? ticks / wall : 0.0;
+            out["pil_ticks"] = ticks;
+            out["pil_command_hash"] = j.value("command_hash", std::string());
+            const auto c = j.value("mcu_cycles_per_tick", nlohmann::json::object());
+            out["pil_cycles_per_tick_max"] = c.value("max", 0.0);
+            out["pil_cycles_per_tick_mean"] = c.value("mean", 0.0);
+            out["pil_cycles_counted_as"] = c.value("counted_as", std::string("(not measured)"));
         } else {
             out["details"][name] = j;
             for (const char *k : {"sil_real_time_factor", "sil_core_real_time_factor",

@@ -53,6 +53,12 @@ const bool registered = pfr::cli::add_command("report", [](CLI::App &app) {
         pfr::run::RunMeta meta;
         meta.mode = log.info.mode;
         meta.outcome = log.final_state == "done" ? "done" : log.final_state;
+        if (meta.mode == "pil") { // the bridge's counters, if pfr run left them beside the log
+            const auto slash = a->log.rfind('/');
+            meta.bridge = pfr::run::read_bridge_stats(
+                (slash == std::string::npos ? std::string(".") : a->log.substr(0, slash)) +
+                "/pil.json");
+        }
         const auto summary = pfr::run::make_summary(log, meta);
         const auto files = pfr::run::render_report(log, summary, out);
         std::cout << "pfr report: " << files.size() << " files in " << out << "\n";

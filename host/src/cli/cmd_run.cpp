@@ -38,7 +38,8 @@ pfr::run::RunMeta run_sil(const pfr::run::RunArgs &a, const pfr::run::RunSpec &s
     pfr::run::log_run(session, log, a, "sil");
     const auto r = pfr::run::run_sil(session);
     log.close();
-    return {"sil", pfr::run::to_string(r.outcome), r.message, r.wall_time_s, r.command_hash};
+    return {"sil",  pfr::run::to_string(r.outcome), r.message, r.wall_time_s, r.command_hash,
+            nullptr};
 }
 
 // HIL: pfr-mcu and pfr-plant as two processes (in a private network namespace unless --lcm-url).
@@ -50,9 +51,14 @@ pfr::run::RunMeta run_hil(const pfr::run::RunArgs &a) {
     }
     const std::string dir = pfr::run::self_dir();
     std::remove((a.out + "/plant.json").c_str());
+    const std::string pil_stats = a.out + "/pil.json";
+    std::remove(pil_stats.c_str());
     std::vector<std::string> mcu_args{"--exit-with-parent"};
     if (!a.lcm_url.empty()) {
         mcu_args = {"--lcm-url", a.lcm_url};
+    }
+    if (pil) {
+        mcu_args.insert(mcu_args.end(), {"--stats", pil_stats}); // both ends' counters
     }
     if (a.drop > 0 || a.dup > 0) {
         char b[64];
@@ -75,8 +81,16 @@ pfr::run::RunMeta run_hil(const pfr::run::RunArgs &a) {
                                  " without a result");
     }
     const uint64_t hash = std::stoull(pj.value("command_hash", std::string("0x0")), nullptr, 16);
-    return {a.log_mode, pj.value("outcome", std::string("?")), pj.value("message", std::string()),
-            pj.value("wall_time_s", 0.0), hash};
+    pfr::run::RunMeta meta{a.log_mode,
+                           pj.value("outcome", std::string("?")),
+                           pj.value("message", std::string()),
+                           pj.value("wall_time_s", 0.0),
+                           hash,
+                           nullptr};
+    if (pil) {
+        meta.bridge = pfr::run::read_bridge_stats(pil_stats); // written when pfr-pil ended
+    }
+    return meta;
 }
 
 const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {

@@ -36,12 +36,22 @@ class Port {
     virtual std::string describe() const = 0;
 };
 
+// QEMU's -icount shift pfr-pil uses by default: virtual time advances 2^5 = 32 ns per guest
+// instruction, so the board's 50 MHz SysTick counts 1.6 per instruction (counts * 20 / 32 =
+// instructions), a resolution of under one instruction, and virtual time never depends on how
+// fast the host runs the guest (it would without -icount).
+constexpr int kDefaultIcountShift = 5;
+
 // qemu-system-arm -M lm3s6965evb on an image, UART0 on pipes to this process. The child gets
 // SIGKILL when this process dies (PR_SET_PDEATHSIG); the destructor kills and reaps it.
 class QemuPort : public Port {
   public:
-    // Throws std::runtime_error when the image is missing or QEMU cannot be started.
-    QemuPort(const std::string &qemu, const std::string &image);
+    // icount_shift >= 0: -icount shift=N,align=off,sleep=on (virtual time from the instruction
+    // count; an idle, sleeping guest follows host time); < 0: no -icount. Throws
+    // std::runtime_error when the image is missing or QEMU cannot be started.
+    QemuPort(const std::string &qemu, const std::string &image,
+             int icount_shift = kDefaultIcountShift,
+             const std::vector<std::string> &extra_args = {});
     ~QemuPort() override;
     QemuPort(const QemuPort &) = delete;
     QemuPort &operator=(const QemuPort &) = delete;
@@ -51,6 +61,7 @@ class QemuPort : public Port {
     double byte_time_s() const override { return 0.0; }
     std::string describe() const override;
     pid_t pid() const { return pid_; }
+    int icount_shift() const { return icount_shift_; }
     // SIGTERM, then SIGKILL after 1 s; reaps. Idempotent.
     void stop();
 
@@ -60,6 +71,7 @@ class QemuPort : public Port {
     int to_ = -1;
     int from_ = -1;
     std::string image_;
+    int icount_shift_;
 };
 
 // A serial device (a board's UART through a USB adapter, or a pseudo-terminal) in raw mode,
@@ -133,9 +145,9 @@ struct BridgeOptions {
     // Bytes in flight to the board at most: its RX ring is 512 (the UART's 16-byte FIFO is
     // slack on top), so a waypoint chunk (424) and a state (59) fit together.
     std::size_t window = 500;
-    double boot_timeout_s = 20.0;  // for the board's first 0x00
-    double reply_timeout_s = 0.02; // a frame unanswered this long (plus its line time) is let go
-    bool verbose = false;          // a line per frame on stderr
+    double boot_timeout_s = 20.0; // for the board's first 0x00
+    double reply_timeout_s = 0.1; // a frame unanswered this long (plus its line time) is let go
+    bool verbose = false;         // a line per frame on stderr
 };
 
 struct BridgeStats {

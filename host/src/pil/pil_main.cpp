@@ -38,11 +38,13 @@ std::string default_image() {
     return dir + "/../arm/pfr-fw-app.elf";
 }
 
-nlohmann::json stats_json(const pfr::pil::Bridge &b, const std::string &port, long qemu_pid) {
+nlohmann::json stats_json(const pfr::pil::Bridge &b, const std::string &port, long qemu_pid,
+                          int icount_shift) {
     const auto &s = b.stats();
     const auto &c = b.reader().counts;
     return {{"port", port},
             {"qemu_pid", qemu_pid},
+            {"icount_shift", icount_shift},
             {"board_up_s", s.board_up_s},
             {"lcm_in", s.lcm_in},
             {"deduplicated", s.deduplicated},
@@ -79,6 +81,8 @@ int main(int argc, char **argv) {
     uint64_t seed = 1;
     double boot_timeout_s = 20.0;
     std::string stats_file;
+    int icount_shift = pfr::pil::kDefaultIcountShift;
+    std::vector<std::string> qemu_args;
     bool verbose = false;
 
     CLI::App app{
@@ -93,6 +97,17 @@ int main(int argc, char **argv) {
     auto *img =
         app.add_option("--image", image, "board image to boot under QEMU")->capture_default_str();
     app.add_option("--qemu", qemu, "the QEMU executable")->capture_default_str();
+    auto *icount =
+        app.add_option("--icount", icount_shift,
+                       "QEMU -icount shift: virtual time 2^N ns per instruction, so the board's "
+                       "cycle counts measure instructions; -1: no -icount (virtual time follows "
+                       "the host)")
+            ->capture_default_str()
+            ->check(CLI::Range(-1, 10));
+    auto *qarg = app.add_option("--qemu-arg", qemu_args,
+                                "one more QEMU argument, repeatable, e.g. --qemu-arg=-d "
+                                "--qemu-arg=exec,nochain (tools/pil-profile)")
+                     ->allow_extra_args(false);
     app.add_option("--lcm-url", lcm_url, "LCM provider URL (default: LCM's default udpm)");
     auto *ser = app.add_option("--serial", serial,
                                "a real board on this serial device instead of QEMU (termios raw "
@@ -122,6 +137,8 @@ int main(int argc, char **argv) {
     app.add_option("--stats", stats_file, "write the bridge's counters as JSON to FILE at exit");
     app.add_flag("-v,--verbose", verbose, "a line on stderr per frame");
     img->excludes(ser);
+    icount->excludes(ser);
+    qarg->excludes(ser);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError &e) {
@@ -147,7 +164,7 @@ int main(int argc, char **argv) {
         if (!serial.empty()) {
             port = std::make_unique<pfr::pil::SerialPort>(serial, baud);
         } else {
-            auto q = std::make_unique<pfr::pil::QemuPort>(qemu, image);
+            auto q = std::make_unique<pfr::pil::QemuPort>(qemu, image, icount_shift, qemu_args);
             qemu_pid = q->pid();
             port = std::move(q);
         }
@@ -181,7 +198,8 @@ int main(int argc, char **argv) {
     }
     port.reset(); // QEMU stopped and reaped before we say we are done
     if (bridge) {
-        const auto j = stats_json(*bridge, serial.empty() ? "qemu" : serial, qemu_pid);
+        const auto j = stats_json(*bridge, serial.empty() ? "qemu" : serial, qemu_pid,
+                                  serial.empty() ? icount_shift : -1);
         if (!stats_file.empty()) {
             std::ofstream f(stats_file);
             f << j.dump(2) << "\n";

@@ -38,7 +38,9 @@ void close_fd(int *fd) {
 
 // -------------------------------------------------------------------------------------------
 
-QemuPort::QemuPort(const std::string &qemu, const std::string &image) : image_(image) {
+QemuPort::QemuPort(const std::string &qemu, const std::string &image, int icount_shift,
+                   const std::vector<std::string> &extra_args)
+    : image_(image), icount_shift_(icount_shift) {
     struct stat sb {};
     if (stat(image.c_str(), &sb) != 0 || !S_ISREG(sb.st_mode)) {
         throw std::runtime_error("no board image at " + image +
@@ -54,6 +56,11 @@ QemuPort::QemuPort(const std::string &qemu, const std::string &image) : image_(i
     std::vector<std::string> args = {
         qemu,    "-M",       "lm3s6965evb", "-nodefaults",  "-display", "none", "-serial",
         "stdio", "-monitor", "none",        "-semihosting", "-kernel",  image};
+    if (icount_shift >= 0) {
+        args.insert(args.end(),
+                    {"-icount", "shift=" + std::to_string(icount_shift) + ",align=off,sleep=on"});
+    }
+    args.insert(args.end(), extra_args.begin(), extra_args.end());
     std::vector<char *> argv;
     for (auto &a : args) {
         argv.push_back(a.data());

@@ -140,6 +140,14 @@ LogContents read_log(const std::string &path) {
                 out.trace.waypoints_q.push_back({q[0], q[1], q[2]});
                 out.trace.path_in.push_back({p[0], p[1], p[2]});
             }
+        } else if (ch == PFR_CH_STATUS) {
+            pfr::mcu_status_t ms{};
+            // The latest of this run: the MCU counts up, a re-ordered older one is not news.
+            if (ms.decode(data, 0, len) >= 0 && have_info && ms.run_id == out.info.run_id &&
+                (!out.have_status || ms.ticks >= out.last_status.ticks)) {
+                out.last_status = ms;
+                out.have_status = true;
+            }
         } else if (ch == PFR_CH_COMMAND) {
             pfr::drive_command_t c{};
             if (c.decode(data, 0, len) < 0 || c.tick != next_tick || !have_info ||

@@ -226,7 +226,18 @@ RunResult run_hil_plant(Session &s, const HilOptions &o, HilStats *stats_out) {
                          s.trace().advances.size(), s.spec().waypoints_in.size());
         }
     }
-    const RunResult r = result_of(s, secs_since(t_run0));
+    const double run_s = secs_since(t_run0);
+    // 5. The MCU's status after the last tick, for the log (its counters and tick timing go to
+    // summary.json): it sends one every 100 ms while idle; not waited for when it is lost.
+    if (s.outcome() != Outcome::kMcuLost) {
+        const auto t_end = Clock::now();
+        while (secs_since(t_end) < 0.5 &&
+               !(link.have_status() && link.status().run_id == rid &&
+                 link.status().ticks >= static_cast<int64_t>(s.tick()))) {
+            link.pump(0.02);
+        }
+    }
+    const RunResult r = result_of(s, run_s);
     if (stats_out) {
         *stats_out = stats;
     }

@@ -21,6 +21,67 @@ std::string hash_hex(uint64_t h) {
     return b;
 }
 
+namespace {
+
+// The MCU's counters from its last status, and what one ctl_tick cost on it. A board counts its
+// processor clock; under QEMU with -icount shift=N a count is 2^N ns of virtual time per
+// instruction seen through that clock, so instructions = counts * (1e9 / counter_hz) / 2^N.
+void add_mcu(nlohmann::json &j, const LogContents &log, const RunMeta &meta) {
+    if (!log.have_status) {
+        return;
+    }
+    const auto &st = log.last_status;
+    nlohmann::json m = {{"ticks", st.ticks},
+                        {"watchdog_trips", st.watchdog_trips},
+                        {"rx_rejected", st.rx_rejected},
+                        {"rx_stale", st.rx_stale},
+                        {"link_bad_frames",
+                         {{"crc", st.link_bad[0]},
+                          {"cobs", st.link_bad[1]},
+                          {"too_long", st.link_bad[2]},
+                          {"too_short", st.link_bad[3]},
+                          {"channel", st.link_bad[4]}}},
+                        {"link_rx_lost", st.link_rx_lost}};
+    if (st.counter_hz > 0 && st.tick_cycles_n > 0) {
+        const double mean =
+            static_cast<double>(st.tick_cycles_sum) / static_cast<double>(st.tick_cycles_n);
+        m["tick_counts"] = {{"counter_hz", st.counter_hz},
+                            {"max", st.tick_cycles_max},
+                            {"mean", mean},
+                            {"n", st.tick_cycles_n}};
+        const int shift = meta.bridge.is_object() ? meta.bridge.value("icount_shift", -1) : -1;
+        double scale = 1.0;
+        std::string counted_as = "processor cycles (the board's SysTick)";
+        if (shift >= 0) {
+            scale = 1e9 / static_cast<double>(st.counter_hz) / std::ldexp(1.0, shift);
+            counted_as = "guest instructions (QEMU -icount shift=" + std::to_string(shift) +
+                         "); a Cortex-M3 takes more cycles than instructions (README: PIL)";
+        }
+        // The LM3S6965 at its 50 MHz maximum: the share of one control tick the tick takes.
+        const double budget = 50e6 * log.trace.tick_s;
+        const double max = static_cast<double>(st.tick_cycles_max) * scale;
+        j["mcu_cycles_per_tick"] = {
+            {"mean", mean * scale},
+            {"max", max},
+            {"counted_as", counted_as},
+            {"tick_s", log.trace.tick_s},
+            {"fraction_of_tick_at_50mhz_max", budget > 0 ? max / budget : 0.0},
+            {"fraction_of_tick_at_50mhz_mean", budget > 0 ? mean * scale / budget : 0.0}};
+    }
+    j["mcu"] = m;
+}
+
+} // namespace
+
+nlohmann::json read_bridge_stats(const std::string &path) {
+    std::ifstream f(path);
+    if (!f) {
+        return nullptr;
+    }
+    auto j = nlohmann::json::parse(f, nullptr, false);
+    return j.is_object() ? j : nlohmann::json(nullptr);
+}
+
 nlohmann::json make_summary(const LogContents &log, const RunMeta &meta) {
     const auto &tr = log.trace;
     std::array<double, 3> peak{0, 0, 0};
@@ -78,6 +139,10 @@ nlohmann::json make_summary(const LogContents &log, const RunMeta &meta) {
         j["plant_command_hash"] = hash_hex(meta.plant_hash); // should never differ
     }
     j["final_state"] = log.final_state;
+    add_mcu(j, log, meta);
+    if (!meta.bridge.is_null()) {
+        j["bridge"] = meta.bridge;
+    }
     j["log_events"] = log.events;
     j["config"] = cfg;
     return j;

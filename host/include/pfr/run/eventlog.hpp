@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "pfr/mcu_status_t.hpp"
 #include "pfr/run/trace.hpp"
 #include "pfr/run_info_t.hpp"
 
@@ -46,6 +47,10 @@ struct LogContents {
     std::vector<uint32_t> done_order; // waypoint indices in the order they completed
     uint64_t events = 0;
     std::string final_state; // idle/running/done/fault of the last command
+    // The MCU's last status of this run (HIL, PIL: the plant waits for one after the last tick;
+    // SIL logs none): its counters and tick timing go to summary.json's "mcu".
+    bool have_status = false;
+    pfr::mcu_status_t last_status{};
 };
 
 // Reads a run log. Commands are taken once per tick, in tick order (re-sent duplicates are

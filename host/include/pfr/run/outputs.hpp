@@ -15,7 +15,14 @@ struct RunMeta {
     std::string message;     // empty when done
     double wall_time_s = 0;  // the run itself (not the post-processing)
     uint64_t plant_hash = 0; // the hash the plant computed while running (must equal the log's)
+    // PIL: pfr-pil's counters (its --stats JSON), null otherwise. Its icount_shift (>= 0: QEMU
+    // under -icount) turns the board's tick counts into instructions.
+    nlohmann::json bridge;
 };
+
+// pfr-pil's --stats JSON (OUT/pil.json of a PIL run), or null when the file is missing or not a
+// JSON object: the summary then has no "bridge" and counts stay in the board's units.
+nlohmann::json read_bridge_stats(const std::string &path);
 
 // The summary of a run from its log: the keys of DESIGN.md's summary.json.
 nlohmann::json make_summary(const LogContents &log, const RunMeta &meta);
