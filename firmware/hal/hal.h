@@ -36,8 +36,8 @@ int32_t hal_recv(hal_channel_t *ch, uint8_t *buf, uint32_t cap, uint32_t timeout
 int32_t hal_send(hal_channel_t ch, const uint8_t *buf, uint32_t len);
 
 /* Counters of a port's serial link, for mcu_status_t; all zero on a port without framing. */
-#define HAL_LINK_BAD_REASONS 5u /* firmware/link/link.h: crc, cobs, too long, too short, channel   \
-                                 */
+/* The reasons of firmware/link/link.h, in its order: crc, cobs, too long, too short, channel. */
+#define HAL_LINK_BAD_REASONS 5u
 typedef struct {
     uint32_t bad[HAL_LINK_BAD_REASONS]; /* frames dropped by reason */
     uint32_t rx_lost;                   /* bytes lost before framing (RX ring full, line errors) */
