@@ -1,4 +1,4 @@
-// `pfr step` and `pfr sweep steps`: single-axis step responses and the Table 4.2 grid, via SIL.
+// `pfr step`: single-axis and joint step responses via SIL (`pfr sweep steps` is cmd_sweep.cpp).
 // SPDX-License-Identifier: MIT
 #include "command.hpp"
 
@@ -198,48 +198,4 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
     };
 });
 
-const bool registered_sweep = pfr::cli::add_command("sweep", [](CLI::App &app) {
-    auto json = std::make_shared<bool>(false);
-    auto threads = std::make_shared<unsigned>(0);
-    auto *sub = app.add_subcommand("sweep", "Parameter sweeps through SIL");
-    sub->require_subcommand(1);
-    auto *steps = sub->add_subcommand(
-        "steps", "The whole Table 4.2 grid (ROBSIM1/2/3/2N step sizes on X, Y, Z) beside the "
-                 "thesis' times");
-    steps->add_flag("--json", *json,
-                    "print a JSON list of {program, axis, size, time_s, thesis_s}");
-    steps->add_option("--threads", *threads, "worker threads (0 = one per core)");
-    return [json, threads] {
-        const auto rows = pfr::run::sweep_table_4_2(*threads, true);
-        if (*json) {
-            nlohmann::json out = nlohmann::json::array();
-            for (const auto &e : rows) {
-                out.push_back({{"program", e.program},
-                               {"axis", axis_name(e.axis)},
-                               {"size", e.size_in},
-                               {"time_s", e.time_s},
-                               {"thesis_s", e.thesis_s}});
-            }
-            std::cout << out.dump(2) << "\n";
-            return pfr::cli::kOk;
-        }
-        std::printf("%-9s %6s %4s %9s %9s %8s\n", "program", "size", "axis", "ours_ms", "thesis_ms",
-                    "dev_%");
-        std::vector<double> dev1;
-        for (const auto &e : rows) {
-            std::printf("%-9s %6.3f %4s %9.2f %9.2f %+8.1f\n", e.program.c_str(), e.size_in,
-                        axis_name(e.axis), e.time_s * 1e3, e.thesis_s * 1e3, e.deviation_pct());
-            if (e.program == "ROBSIM1") {
-                dev1.push_back(std::fabs(e.deviation_pct()));
-            }
-        }
-        std::sort(dev1.begin(), dev1.end());
-        if (!dev1.empty()) {
-            const double med = (dev1[(dev1.size() - 1) / 2] + dev1[dev1.size() / 2]) / 2.0;
-            std::printf("ROBSIM1: median |deviation| %.1f %%, largest %.1f %% (%zu values)\n", med,
-                        dev1.back(), dev1.size());
-        }
-        return pfr::cli::kOk;
-    };
-});
 } // namespace

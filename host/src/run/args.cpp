@@ -91,8 +91,14 @@ void add_run_options(CLI::App *app, RunArgs &a) {
     app->add_option("--excitation", a.excitation, "step, or ramp over --tv")
         ->check(CLI::IsMember({"step", "ramp"}))
         ->capture_default_str();
-    app->add_option("--tv", a.tv_s, "RAMP rise time TV, seconds (default: the robot's, 0.0075)")
-        ->check(kFinite);
+    auto *tv =
+        app->add_option("--tv", a.tv_s, "RAMP rise time TV, seconds (default: the robot's, 0.0075)")
+            ->check(kFinite);
+    app->add_option("--tv-frac", a.tv_frac,
+                    "velocity method: RAMP rise time as a fraction of the interval, TV = F x "
+                    "--interval (the thesis' Figures 4.2, 4.3: 0.5, 0.66); instead of --tv")
+        ->check(CLI::Range(0.001, 1.0))
+        ->excludes(tv);
     app->add_option("--valmin", a.valmin_rad,
                     "VALMIN, motor radians (default: the robot's, the thesis' 0.001)")
         ->check(kFinite);
@@ -324,6 +330,13 @@ RunSpec make_spec(const RunArgs &a) {
     o.excitation = a.excitation == "ramp" ? Excitation::kRamp : Excitation::kStep;
     o.interval_s = std::isnan(a.interval_s) ? o.interval_s : a.interval_s;
     o.tv_s = std::isnan(a.tv_s) ? o.tv_s : a.tv_s;
+    if (!std::isnan(a.tv_frac)) {
+        if (o.method != Method::kVelocity) {
+            throw std::invalid_argument("--tv-frac: the velocity method's (it is a fraction of "
+                                        "--interval); the position method takes --tv");
+        }
+        o.tv_s = a.tv_frac * o.interval_s;
+    }
     o.valmin_rad = std::isnan(a.valmin_rad) ? o.valmin_rad : a.valmin_rad;
     o.tick_s = std::isnan(a.tick_s) ? o.tick_s : a.tick_s;
     o.sample_divider = a.sample_divider == 0 ? o.sample_divider : a.sample_divider;
@@ -399,9 +412,10 @@ std::vector<std::string> plant_node_argv(const RunArgs &a) {
     // Values left to the robot file stay unset, so the plant reads the same robot.
     const std::pair<const char *, double> opt_num[] = {
         {"--interval", a.interval_s}, {"--tv", a.tv_s},
-        {"--valmin", a.valmin_rad},   {"--tick", a.tick_s},
-        {"--keep-out", a.keep_out},   {"--car-scale", a.car_scale},
-        {"--sph-scale", a.sph_scale}, {"--usp-scale", a.usp_scale}};
+        {"--tv-frac", a.tv_frac},     {"--valmin", a.valmin_rad},
+        {"--tick", a.tick_s},         {"--keep-out", a.keep_out},
+        {"--car-scale", a.car_scale}, {"--sph-scale", a.sph_scale},
+        {"--usp-scale", a.usp_scale}};
     for (const auto &[name, value] : opt_num) {
         if (!std::isnan(value)) {
             v.insert(v.end(), {name, num(value)});

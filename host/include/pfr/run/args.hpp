@@ -36,6 +36,7 @@ struct RunArgs {
     double interval_s = NAN; // NaN: the robot file's servo.interval
     // Servo timing: NaN / 0 = the robot file's value.
     double tv_s = NAN;
+    double tv_frac = NAN; // --tv-frac: TV = this x --interval (velocity method); excludes --tv
     double valmin_rad = NAN;
     double tick_s = NAN;
     int sample_divider = 0;
