@@ -31,10 +31,27 @@ step "LCM ping-pong and HIL lock-step (circle), in one private network namespace
   "$1/pfr-bench-lcm" >"$2/lcm.json"
   "$1/pfr" run circle --mode hil --no-report --quiet --out "$2/hil" >&2
 ' bench "$bin" "$tmp"
+step "sweep: the interval study on the circle (22 SIL runs), --jobs 1, 2 and all cores"
+sweep_s() { # wall seconds of one sweep with --jobs $1
+  local t0 t1
+  t0=$(date +%s.%N)
+  "$bin/pfr" sweep interval --jobs "$1" -q --out "$tmp/sweep-$1" >/dev/null
+  t1=$(date +%s.%N)
+  awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.4f", b - a }'
+}
+s1=$(sweep_s 1)
+s2=$(sweep_s 2)
+sn=$(sweep_s 0)
+runs=$(grep -c '"index"' "$tmp/sweep-0/sweep.json")
+awk -v s1="$s1" -v s2="$s2" -v sn="$sn" -v runs="$runs" -v cores="$(nproc)" 'BEGIN {
+  printf "{\"sweep_runs\": %d, \"sweep_cores\": %d, \"sweep_wall_s_jobs1\": %s, ", runs, cores, s1
+  printf "\"sweep_wall_s_jobs2\": %s, \"sweep_wall_s_all_cores\": %s, ", s2, sn
+  printf "\"sweep_runs_per_s\": %.3f, \"sweep_speedup_jobs2\": %.3f}\n", runs / sn, s1 / s2 }' \
+  >"$tmp/sweep.json"
 pil_path=${PFR_BENCH_PIL_PATH:-circle}
 step "PIL lock-step ($pil_path) and ctl_tick on the Cortex-M3 under QEMU -icount (circle: ~100 s)"
 "$bin/pfr" run "$pil_path" --mode pil --no-report --quiet --out "$tmp/pil" 2>/dev/null
 "$bin/pfr-bench-merge" sil="$tmp/sil.json" plant="$tmp/plant.json" path="$tmp/path.json" \
-  report="$tmp/report.json" lcm="$tmp/lcm.json" --hil-summary "$tmp/hil/summary.json" \
+  report="$tmp/report.json" lcm="$tmp/lcm.json" sweep="$tmp/sweep.json" --hil-summary "$tmp/hil/summary.json" \
   --pil-summary "$tmp/pil/summary.json" >"$out"
 cat "$out"

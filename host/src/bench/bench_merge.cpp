@@ -58,9 +58,10 @@ int main(int argc, char **argv) {
             out["pil_cycles_counted_as"] = c.value("counted_as", std::string("(not measured)"));
         } else {
             out["details"][name] = j;
-            for (const char *k : {"sil_real_time_factor", "sil_core_real_time_factor",
-                                  "artic_sil_real_time_factor", "ctl_tick_ns", "plant_steps_per_s",
-                                  "path_points_per_s", "report_s", "lcm_round_trips_per_s"}) {
+            for (const char *k :
+                 {"sil_real_time_factor", "sil_core_real_time_factor", "artic_sil_real_time_factor",
+                  "ctl_tick_ns", "plant_steps_per_s", "path_points_per_s", "report_s",
+                  "lcm_round_trips_per_s", "sweep_runs_per_s", "sweep_speedup_jobs2"}) {
                 if (j.contains(k)) {
                     out[k] = j[k];
                 }

@@ -287,9 +287,7 @@ void interval_outputs(const SweepGrid &g, const std::vector<SweepRow> &rows, con
     }
     const std::string path = g.base.empty() ? "?" : g.base[0];
     plot_log_errors(c.out + "/interval.png",
-                    "Velocity method on " + path +
-                        ": peak path error against input interval "
-                        "(cf. Figure 6.8)",
+                    path + ", velocity method: peak error vs interval (cf. Fig. 6.8)",
                     "input interval T, ms", all, 1.0, "1 mil (the thesis' accuracy)");
     write_index(c.out, "pfr sweep interval: " + path, g, rows, {"interval.png"});
 }
