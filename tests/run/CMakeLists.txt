@@ -17,3 +17,8 @@ add_dependencies(test_run_hil pfr pfr-mcu pfr-plant pfr-test-inject)
 pfr_gtest(test_run_app SOURCES test_app.cpp LIBS pfr_run)
 pfr_gtest(test_run_outputs SOURCES test_outputs.cpp LIBS pfr_run)
 pfr_gtest(test_run_articulated SOURCES test_articulated.cpp LIBS pfr_run)
+
+# pfr run/report from the outside: verdict, --tolerance, --check's exit status, output dirs (SIL).
+pfr_gtest(test_run_cli SOURCES test_cli_verdict.cpp LIBS nlohmann_json::nlohmann_json)
+target_compile_definitions(test_run_cli PRIVATE PFR_BIN="$<TARGET_FILE:pfr>")
+add_dependencies(test_run_cli pfr)

@@ -15,6 +15,7 @@ namespace {
 struct Args {
     std::string log;
     std::string out;
+    double tolerance_mil = pfr::run::kDefaultToleranceMil;
 };
 
 const bool registered = pfr::cli::add_command("report", [](CLI::App &app) {
@@ -24,7 +25,18 @@ const bool registered = pfr::cli::add_command("report", [](CLI::App &app) {
                   "with the run's summary) from its LCM log");
     sub->add_option("LOG", a->log, "run.lcmlog of a pfr run, or the run's directory")->required();
     sub->add_option("--out", a->out, "output directory (default: the log's directory)");
+    sub->add_option("--tolerance", a->tolerance_mil,
+                    "the verdict's tolerance on the path error at waypoint advances, per axis, "
+                    "mil (the thesis' 0.001 in); also the path error figure's guides")
+        ->capture_default_str();
+    sub->footer("Exit status: 0 the report was written (whatever the verdict); 1 an error; 2 bad "
+                "input (options, a missing, truncated or foreign log).");
     return [a] {
+        try {
+            pfr::run::check_tolerance_mil(a->tolerance_mil);
+        } catch (const std::invalid_argument &e) {
+            throw pfr::cli::BadInput(e.what());
+        }
         {
             std::error_code ec; // a run directory stands for its run.lcmlog
             if (std::filesystem::is_directory(a->log, ec)) {
@@ -53,15 +65,18 @@ const bool registered = pfr::cli::add_command("report", [](CLI::App &app) {
         pfr::run::RunMeta meta;
         meta.mode = log.info.mode;
         meta.outcome = log.final_state == "done" ? "done" : log.final_state;
+        meta.tolerance_mil = a->tolerance_mil;
+        const auto slash = a->log.rfind('/');
+        const std::string log_dir =
+            slash == std::string::npos ? std::string(".") : a->log.substr(0, slash);
         if (meta.mode == "pil") { // the bridge's counters, if pfr run left them beside the log
-            const auto slash = a->log.rfind('/');
-            meta.bridge = pfr::run::read_bridge_stats(
-                (slash == std::string::npos ? std::string(".") : a->log.substr(0, slash)) +
-                "/pil.json");
+            meta.bridge = pfr::run::read_bridge_stats(log_dir + "/pil.json");
         }
         const auto summary = pfr::run::make_summary(log, meta);
-        const auto files = pfr::run::render_report(log, summary, out);
-        std::cout << "pfr report: " << files.size() << " files in " << out << "\n";
+        const auto files = pfr::run::render_report(log, summary, out, {}, log_dir);
+        std::cout << "pfr report: " << files.size() << " files in " << out << ", verdict "
+                  << summary["verdict"].value("result", std::string("?")) << " at "
+                  << a->tolerance_mil << " mil\n";
         return pfr::cli::kOk;
     };
 });

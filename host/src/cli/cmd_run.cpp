@@ -28,8 +28,20 @@ struct Args {
     std::string mode = "sil";
     bool quiet = false;
     bool no_report = false;
+    bool check = false;
+    double tolerance_mil = pfr::run::kDefaultToleranceMil;
     std::vector<std::string> see_also;
 };
+
+// "%.3g", or "?" for a null (not computable) summary value.
+std::string mil3(const nlohmann::json &v) {
+    if (!v.is_number()) {
+        return "?";
+    }
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v.get<double>());
+    return b;
+}
 
 // SIL: the session in this process, logging to OUT/run.lcmlog.
 pfr::run::RunMeta run_sil(const pfr::run::RunArgs &a, const pfr::run::RunSpec &spec) {
@@ -98,7 +110,12 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
     auto *sub = app.add_subcommand(
         "run", "Run a path through the servo: SIL (firmware in this process) or HIL (pfr-plant "
                "and pfr-mcu over LCM, in a private network namespace unless --lcm-url). Writes "
-               "OUT/run.lcmlog, OUT/trace.csv, OUT/summary.json.");
+               "OUT/run.lcmlog, OUT/trace.csv, OUT/summary.json (with the verdict against "
+               "--tolerance) and the report; OUT must be new, empty or a previous run's (whose "
+               "files are removed first).");
+    sub->footer("Exit status: 0 the run completed (with --check: and its verdict is pass); 1 it "
+                "did not complete (outcome not done) or an error; 2 bad input (options, path, "
+                "robot, OUT not a pfr run's directory); 3 --check and the verdict is fail.");
     pfr::run::add_run_options(sub, a->run);
     sub->add_option("--mode", a->mode,
                     "sil, hil, or pil (the Cortex-M3 image under QEMU through pfr-pil; needs "
@@ -108,6 +125,13 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
     pfr::run::add_hil_options(sub, a->run);
     sub->add_flag("-q,--quiet", a->quiet, "no summary line on stdout");
     sub->add_flag("--no-report", a->no_report, "skip the figures (PNG) and index.html");
+    sub->add_option("--tolerance", a->tolerance_mil,
+                    "the verdict's tolerance on the path error at waypoint advances, per axis, "
+                    "mil (the thesis' 0.001 in)")
+        ->capture_default_str();
+    sub->add_flag("--check", a->check,
+                  "exit 3 when the verdict is fail (for CI): the path error at an advance above "
+                  "--tolerance, or a waypoint not done once in order");
     sub->add_option("--see-also", a->see_also,
                     "TEXT=HREF: a link in index.html's See also list (e.g. another run's "
                     "report); repeatable");
@@ -122,6 +146,7 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         }
         pfr::run::RunSpec spec;
         try {
+            pfr::run::check_tolerance_mil(a->tolerance_mil);
             spec = pfr::run::make_spec(a->run);
             (void)pfr::run::make_hil_options(a->run);
             if (a->mode == "pil" && (a->run.drop > 0 || a->run.dup > 0)) {
@@ -131,14 +156,16 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
             throw BadInput(e.what());
         }
         try {
-            pfr::run::prepare_output_dir(a->run.out);
+            // A --no-report rerun must not leave the previous run's report beside its summary.
+            pfr::run::prepare_run_dir(a->run.out);
         } catch (const std::invalid_argument &e) {
             throw BadInput(e.what());
         }
         if (a->mode != "sil") {
             a->run.log_mode = a->mode; // hil or pil: the plant node records it
         }
-        const auto meta = a->mode == "sil" ? run_sil(a->run, spec) : run_hil(a->run);
+        auto meta = a->mode == "sil" ? run_sil(a->run, spec) : run_hil(a->run);
+        meta.tolerance_mil = a->tolerance_mil;
         const auto done = pfr::run::finish_run(a->run.out, meta, !a->no_report, links);
         const auto &log = done.log;
         const auto &summary = done.summary;
@@ -152,16 +179,35 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
                 std::snprintf(completion, sizeof completion, "not completed");
             }
             std::printf("%s %s: %s, %zu points, %llu ticks, %s, peak path error "
-                        "[%.3f %.3f %.3f] mil, rt x%.3g, hash %s -> %s\n",
+                        "[%.3f %.3f %.3f] mil, distance to path peak %s rms %s mil, rt x%.3g, "
+                        "hash %s -> %s\n",
                         meta.mode.c_str(), a->run.path.c_str(), meta.outcome.c_str(),
                         spec.waypoints_in.size(), static_cast<unsigned long long>(log.ticks),
                         completion, pe[0].get<double>() * 1e3, pe[1].get<double>() * 1e3,
-                        pe[2].get<double>() * 1e3, summary["real_time_factor"].get<double>(),
+                        pe[2].get<double>() * 1e3, mil3(summary["peak_path_distance_mil"]).c_str(),
+                        mil3(summary["rms_path_distance_mil"]).c_str(),
+                        summary["real_time_factor"].get<double>(),
                         summary["command_hash"].get<std::string>().c_str(), a->run.out.c_str());
+        }
+        const auto &verdict = summary["verdict"];
+        const bool pass = verdict["result"] == "pass";
+        if (!a->quiet || (a->check && !pass)) {
+            std::printf("verdict %s at %s mil\n", pass ? "PASS" : "FAIL",
+                        mil3(summary["tolerance_mil"]).c_str());
+            for (const auto &r : verdict["reasons"]) {
+                std::printf("  fail: %s\n", r.get<std::string>().c_str());
+            }
+            for (const auto &w : verdict["warnings"]) {
+                std::printf("  note: %s\n", w.get<std::string>().c_str());
+            }
         }
         if (meta.outcome != "done") {
             std::cerr << "pfr run: " << meta.outcome << ": " << meta.message << "\n";
             return pfr::cli::kFailed;
+        }
+        if (a->check && !pass) {
+            std::cerr << "pfr run: --check: verdict fail (exit " << pfr::cli::kCheckFailed << ")\n";
+            return pfr::cli::kCheckFailed;
         }
         return pfr::cli::kOk;
     };

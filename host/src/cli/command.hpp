@@ -9,8 +9,9 @@
 
 namespace pfr::cli {
 
-// Exit codes shared by every command.
-enum Exit : int { kOk = 0, kFailed = 1, kBadInput = 2 };
+// Exit codes shared by every command: 1 an error or a run that did not complete, 2 bad input
+// (file, option, data), 3 `pfr run --check` of a completed run whose verdict is fail.
+enum Exit : int { kOk = 0, kFailed = 1, kBadInput = 2, kCheckFailed = 3 };
 
 // Thrown by a command for bad input (file, option, data): message on stderr, exit status 2.
 struct BadInput : std::runtime_error {

@@ -321,12 +321,7 @@ Figure path_error_figure(const Trace &t, const Options &o) {
 
     Axes &bot = fig.add_axes(1, 0);
     bot.set_title("distance from the tip to the desired path");
-    std::vector<Vec3> tips;
-    tips.reserve(t.samples.size());
-    for (const auto &s : t.samples) {
-        tips.push_back(s.tip_in);
-    }
-    std::vector<double> d = distances_to_polyline(t.waypoints_in, tips);
+    std::vector<double> d = tip_path_distances(t);
     for (double &v : d) {
         v *= kMil;
     }
@@ -930,6 +925,19 @@ std::vector<double> distances_to_polyline(const std::vector<Vec3> &path,
         out[n] = std::sqrt(best);
     }
     return out;
+}
+
+std::vector<double> tip_path_distances(const Trace &t) {
+    std::vector<Vec3> tips;
+    tips.reserve(t.samples.size());
+    for (const auto &s : t.samples) {
+        tips.push_back(s.tip_in);
+    }
+    // From the start: without it the move to the first waypoint counts as straying (the
+    // sinusoid, which starts at (1, 0, 1): 60 mil at t = 0). An unknown (NaN) start is dropped.
+    std::vector<Vec3> path{t.start_in};
+    path.insert(path.end(), t.waypoints_in.begin(), t.waypoints_in.end());
+    return distances_to_polyline(path, tips);
 }
 
 } // namespace pfr::report

@@ -95,14 +95,57 @@ std::string index_html(const run::Trace &t, const Options &o) {
          std::to_string(o.width) +
          "px;height:auto;border:1px solid #ddd}\n"
          "figcaption{margin-top:.3em}\n"
+         ".verdict{padding:.5em 1em;margin:0 0 1em 0;border:3px solid;border-radius:6px}\n"
+         ".verdict.pass{border-color:#1a7f37;background:#e9f6ec}\n"
+         ".verdict.fail{border-color:#b42318;background:#fdeceb}\n"
+         ".verdict .result{font-size:2.8em;font-weight:bold;letter-spacing:.05em}\n"
+         ".verdict.pass .result{color:#1a7f37}\n"
+         ".verdict.fail .result{color:#b42318}\n"
+         ".verdict ul{margin:.3em 0;font-size:1.1em}\n"
+         "table.headline{font-size:1.25em}\n"
          "</style>\n</head>\n<body>\n";
     h += "<h1>pfr report: " + esc(title) + "</h1>\n";
+    // The answer first: did the run meet its tolerance, and by how much.
+    if (!o.verdict.empty()) {
+        const bool pass = o.verdict == "pass";
+        h += std::string("<div class=\"verdict ") + (pass ? "pass" : "fail") +
+             "\" id=\"verdict\">\n<div class=\"result\">" + (pass ? "PASS" : "FAIL") + "</div>\n";
+        if (!o.verdict_reasons.empty()) {
+            h += "<ul class=\"reasons\">\n";
+            for (const std::string &r : o.verdict_reasons) {
+                h += "<li>" + esc(r) + "</li>\n";
+            }
+            h += "</ul>\n";
+        }
+        if (!o.verdict_warnings.empty()) {
+            h += "<ul class=\"warnings\">\n";
+            for (const std::string &w : o.verdict_warnings) {
+                h += "<li>note: " + esc(w) + "</li>\n";
+            }
+            h += "</ul>\n";
+        }
+        h += "</div>\n";
+    }
+    if (!o.headline.empty()) {
+        h += "<table class=\"headline\">\n";
+        for (const auto &[k, v] : o.headline) {
+            h += "<tr><th>" + esc(k) + "</th><td>" + esc(v) + "</td></tr>\n";
+        }
+        h += "</table>\n";
+    }
     if (!o.summary.empty()) {
         h += "<h2>Run</h2>\n<table>\n";
         for (const auto &[k, v] : o.summary) {
             h += "<tr><th>" + esc(k) + "</th><td>" + esc(v) + "</td></tr>\n";
         }
         h += "</table>\n";
+    }
+    if (!o.files.empty()) {
+        h += "<h2>Files</h2>\n<ul>\n";
+        for (const auto &[text, href] : o.files) {
+            h += "<li><a href=\"" + esc(href) + "\">" + esc(text) + "</a></li>\n";
+        }
+        h += "</ul>\n";
     }
     if (!o.links.empty()) {
         h += "<h2>See also</h2>\n<ul>\n";
@@ -128,6 +171,18 @@ std::string index_html(const run::Trace &t, const Options &o) {
     }
     h += "</body>\n</html>\n";
     return h;
+}
+
+std::vector<std::string> report_file_names() {
+    run::Trace every; // the optional figures too: a run of any robot writes no other name
+    every.joint_space_figures = true;
+    std::vector<std::string> names;
+    for (const FigureSpec &f : figure_specs(every)) {
+        names.push_back(f.stem + ".png");
+        names.push_back(f.stem + ".csv");
+    }
+    names.push_back("index.html");
+    return names;
 }
 
 std::vector<std::string> render_all(const run::Trace &trace, const std::string &out_dir,

@@ -140,6 +140,20 @@ LogContents read_log(const std::string &path) {
                 out.trace.waypoints_q.push_back({q[0], q[1], q[2]});
                 out.trace.path_in.push_back({p[0], p[1], p[2]});
             }
+            // The start's direct conversion, as the run made it (scaling needs the whole path).
+            try {
+                const auto start = nlohmann::json::parse(out.info.options_json)
+                                       .at("start_in")
+                                       .get<std::array<double, 3>>();
+                std::vector<kinematics::Vec3> tip;
+                for (const Vec3 &p : out.trace.path_in) {
+                    tip.emplace_back(p[0], p[1], p[2]);
+                }
+                const auto jp = kin->to_joints(kinematics::Vec3(start[0], start[1], start[2]), tip);
+                out.trace.start_in = {jp.start_tip[0], jp.start_tip[1], jp.start_tip[2]};
+            } catch (const std::exception &) {
+                // No start in the log: the desired path is waypoints_in alone.
+            }
         } else if (ch == PFR_CH_STATUS) {
             pfr::mcu_status_t ms{};
             // The latest of this run: the MCU counts up, a re-ordered older one is not news.

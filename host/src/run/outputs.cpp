@@ -2,6 +2,7 @@
 // SPDX-License-Identifier: MIT
 #include "pfr/run/outputs.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cinttypes>
 #include <cmath>
@@ -12,6 +13,9 @@
 #include <fstream>
 #include <stdexcept>
 #include <unistd.h>
+
+#include "pfr/report/figures.hpp"
+#include "pfr/report/render.hpp"
 
 namespace pfr::run {
 
@@ -71,7 +75,103 @@ void add_mcu(nlohmann::json &j, const LogContents &log, const RunMeta &meta) {
     j["mcu"] = m;
 }
 
+// "%.3g" of a value in mil: what a person compares with a tolerance of a few mil.
+std::string mil3(double mil) {
+    char b[32];
+    std::snprintf(b, sizeof(b), "%.3g", mil);
+    return b;
+}
+
+// The distance from the tip to the desired path over every tick (inches): peak, when, RMS.
+// Samples whose tip is not finite are left out; none left: NaN.
+struct PathDistance {
+    double peak_in = NAN;
+    double peak_t_s = NAN;
+    double rms_in = NAN;
+};
+
+PathDistance path_distance(const Trace &tr) {
+    const std::vector<double> d = pfr::report::tip_path_distances(tr);
+    PathDistance r;
+    double sum2 = 0.0;
+    size_t n = 0;
+    for (size_t i = 0; i < d.size(); i++) {
+        if (std::isnan(d[i])) {
+            continue;
+        }
+        if (n == 0 || d[i] > r.peak_in) {
+            r.peak_in = d[i];
+            r.peak_t_s = tr.samples[i].t;
+        }
+        sum2 += d[i] * d[i];
+        n++;
+    }
+    if (n > 0) {
+        r.rms_in = std::sqrt(sum2 / static_cast<double>(n));
+    }
+    return r;
+}
+
+// The verdict (see make_summary in outputs.hpp).
+nlohmann::json verdict(const LogContents &log, const RunMeta &meta,
+                       const std::array<double, 3> &peak_in, const PathDistance &dist) {
+    const double tol = meta.tolerance_mil;
+    std::vector<std::string> reasons;
+    std::vector<std::string> warnings;
+    if (meta.outcome != "done") {
+        reasons.push_back("the run did not complete: outcome " + meta.outcome +
+                          (meta.message.empty() ? std::string() : " (" + meta.message + ")"));
+    }
+    const size_t n = log.trace.waypoints_in.size();
+    size_t first_wrong = 0;
+    while (first_wrong < log.done_order.size() && log.done_order[first_wrong] == first_wrong) {
+        first_wrong++;
+    }
+    if (first_wrong < log.done_order.size()) {
+        reasons.push_back("waypoint " + std::to_string(log.done_order[first_wrong]) +
+                          " was done in place " + std::to_string(first_wrong) +
+                          ": not every waypoint once in order");
+    } else if (log.done_order.size() != n) {
+        reasons.push_back("only " + std::to_string(log.done_order.size()) + " of " +
+                          std::to_string(n) + " waypoints were done");
+    }
+    for (size_t j = 0; j < 3; j++) {
+        const double mil = peak_in[j] * 1e3;
+        if (mil > tol) {
+            reasons.push_back(std::string("path error at waypoint advances on ") + "XYZ"[j] +
+                              " reaches " + mil3(mil) + " mil, more than the tolerance " +
+                              mil3(tol) + " mil");
+        }
+    }
+    // Not a fail: the thesis judges the path at advances; between them the bang-bang servo
+    // chatters about the reference by design (the demo circle: 4.36 mil against 0.712 at
+    // advances). Shown so nobody takes the at-advance figure for the worst case.
+    if (dist.peak_in * 1e3 > tol) {
+        char t[32];
+        std::snprintf(t, sizeof(t), "%.4g", dist.peak_t_s);
+        warnings.push_back("between advances the tip is up to " + mil3(dist.peak_in * 1e3) +
+                           " mil from the desired path (at t = " + t +
+                           " s), more than the tolerance " + mil3(tol) +
+                           " mil; this does not fail the run: the criterion is the error at "
+                           "waypoint advances");
+    }
+    return {{"result", reasons.empty() ? "pass" : "fail"},
+            {"criterion", "the run done, every waypoint done once in order, and at every waypoint "
+                          "advance |waypoint - tip| <= tolerance_mil on each axis (the thesis' "
+                          "path error and accuracy goal: Goodway 1987, Ch. VI.D)"},
+            {"reasons", reasons},
+            {"warnings", warnings}};
+}
+
 } // namespace
+
+void check_tolerance_mil(double mil, const std::string &option) {
+    if (!(std::isfinite(mil) && mil > 0.0)) {
+        char b[40];
+        std::snprintf(b, sizeof(b), "%g", mil);
+        throw std::invalid_argument(option + ": must be a finite number of mil > 0, not " + b);
+    }
+}
 
 nlohmann::json read_bridge_stats(const std::string &path) {
     std::ifstream f(path);
@@ -124,7 +224,18 @@ nlohmann::json make_summary(const LogContents &log, const RunMeta &meta) {
     }
     j["completion_time_s"] = completion;
     j["simulated_time_s"] = sim_s;
-    j["peak_path_error_in"] = peak;     // tip space: direct conversion vs simulated, at advances
+    j["peak_path_error_in"] = peak; // tip space: direct conversion vs simulated, at advances
+    j["peak_path_error_mil"] = {peak[0] * 1e3, peak[1] * 1e3, peak[2] * 1e3};
+    // Every tick, not only at advances: the distance to the polyline of the desired path (the
+    // path error figure's lower panel). NaN (JSON null) when no tip sample was finite.
+    const PathDistance dist = path_distance(tr);
+    j["peak_path_distance_in"] = dist.peak_in;
+    j["peak_path_distance_mil"] = dist.peak_in * 1e3;
+    j["peak_path_distance_t_s"] = dist.peak_t_s;
+    j["rms_path_distance_in"] = dist.rms_in;
+    j["rms_path_distance_mil"] = dist.rms_in * 1e3;
+    j["tolerance_mil"] = meta.tolerance_mil;
+    j["verdict"] = verdict(log, meta, peak, dist);
     j["peak_joint_error_rad"] = peak_q; // waypoint - motor angle at advances
     // The thesis' Path Error (Ch. VII.D, CERR): waypoint - the computer model at advances.
     j["peak_joint_error_model_rad"] = peak_model;
@@ -164,6 +275,72 @@ void prepare_output_dir(const std::string &dir, const std::string &option) {
     }
     ::close(fd);
     std::remove(probe.c_str());
+}
+
+const std::vector<std::string> &run_file_names() {
+    static const std::vector<std::string> names{"run.lcmlog", "trace.csv", "summary.json",
+                                                "plant.json", "pil.json"};
+    return names;
+}
+
+std::vector<std::string> prepare_run_dir(const std::string &dir, const std::string &option) {
+    namespace fs = std::filesystem;
+    std::vector<std::string> known = run_file_names();
+    for (const std::string &n : pfr::report::report_file_names()) {
+        known.push_back(n);
+    }
+    // A name we write, or its temporary (EventLogWriter and write_file_atomic: .part; the
+    // report's: .tmp).
+    auto ours = [&known](std::string name) {
+        for (const char *suffix : {".part", ".tmp"}) {
+            const std::string sfx = suffix;
+            if (name.size() > sfx.size() &&
+                name.compare(name.size() - sfx.size(), sfx.size(), sfx) == 0) {
+                name.resize(name.size() - sfx.size());
+                break;
+            }
+        }
+        return std::find(known.begin(), known.end(), name) != known.end();
+    };
+    std::error_code ec;
+    std::vector<std::string> remove;
+    std::vector<std::string> foreign;
+    if (fs::is_directory(dir, ec)) {
+        for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+            if (it->is_directory(ec)) {
+                continue; // another run's directory, a report rendered into a subdirectory
+            }
+            const std::string name = it->path().filename().string();
+            if (name.rfind(".pfr-write-test.", 0) == 0) {
+                continue; // prepare_output_dir's probe, left by a crash: not a reason to refuse
+            }
+            (ours(name) ? remove : foreign).push_back(name);
+        }
+        if (ec) {
+            throw std::invalid_argument(option + ": cannot list " + dir + ": " + ec.message());
+        }
+    }
+    std::sort(remove.begin(), remove.end());
+    std::sort(foreign.begin(), foreign.end());
+    const bool pfr_run = std::any_of(remove.begin(), remove.end(), [](const std::string &n) {
+        return n == "summary.json" || n == "run.lcmlog" || n == "run.lcmlog.part";
+    });
+    if (!pfr_run && !(remove.empty() && foreign.empty())) {
+        const std::string &example = foreign.empty() ? remove.front() : foreign.front();
+        throw std::invalid_argument(option + ": " + dir + " is not empty (" + example +
+                                    (remove.size() + foreign.size() > 1 ? ", ..." : "") +
+                                    ") and is not a pfr run's directory (no summary.json or "
+                                    "run.lcmlog): give a new or empty directory");
+    }
+    prepare_output_dir(dir, option);
+    for (const std::string &name : remove) {
+        const fs::path p = fs::path(dir) / name;
+        if (!fs::remove(p, ec) && ec) {
+            throw std::invalid_argument(option + ": cannot remove " + p.string() +
+                                        " (a previous run's): " + ec.message());
+        }
+    }
+    return remove;
 }
 
 void write_file_atomic(const std::string &path, const std::string &text) {

@@ -31,6 +31,15 @@ struct Options {
     std::vector<std::pair<std::string, std::string>> summary;
     // Links shown under the summary in index.html: (text, href), e.g. a related run's report.
     std::vector<std::pair<std::string, std::string>> links;
+    // What index.html opens with: the verdict ("pass" or "fail"; empty: no verdict block), why
+    // it failed, what to look at even when it passed, and the headline figures beneath it
+    // (label, value as shown, e.g. "0.712 mil"), in order.
+    std::string verdict;
+    std::vector<std::string> verdict_reasons;
+    std::vector<std::string> verdict_warnings;
+    std::vector<std::pair<std::string, std::string>> headline;
+    // The run's raw files, listed after the summary table: (text, href), e.g. run.lcmlog.
+    std::vector<std::pair<std::string, std::string>> files;
     int png_compression = 3; // zlib level 0..9; fixed, so the same input gives the same bytes
     bool write_csv = true;   // <stem>.csv beside each PNG: the points as drawn
     int threads = 2;         // figures rendered in parallel (output does not depend on it)
@@ -88,5 +97,9 @@ double distance_to_polyline(const std::vector<run::Vec3> &path, const run::Vec3 
 // starting from the previous point's nearest segment).
 std::vector<double> distances_to_polyline(const std::vector<run::Vec3> &path,
                                           const std::vector<run::Vec3> &pts);
+// The distance from the tip to the desired path (the polyline through t.start_in, when known,
+// and t.waypoints_in) at every sample, inches (NaN where the tip is not finite): the path error
+// figure's lower panel and summary.json's peak/RMS path distance, so both report the same numbers.
+std::vector<double> tip_path_distances(const run::Trace &t);
 
 } // namespace pfr::report

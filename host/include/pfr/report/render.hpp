@@ -31,9 +31,15 @@ void write_file_atomic(const std::string &path, const std::string &text);
 // same pixels always give the same bytes.
 std::vector<unsigned char> encode_png(const cv::Mat &img, int level);
 
-// The index page: title, the summary table (o.summary, in order, HTML-escaped), and every figure
-// of figure_specs(t) with its caption and CSV link. No timestamps: same input, same bytes.
+// The index page: title, the verdict with its reasons and warnings (o.verdict, when set), the
+// headline figures (o.headline), the summary table (o.summary), the raw files (o.files), See also
+// (o.links), then every figure of figure_specs(t) with its caption and CSV link; every text
+// HTML-escaped, in that order. No timestamps: same input, same bytes.
 std::string index_html(const run::Trace &t, const Options &o);
+
+// Every file name render_all can write, whatever the trace (the optional figures included):
+// <stem>.png and <stem>.csv of each figure, and index.html. Its temporaries are these + ".tmp".
+std::vector<std::string> report_file_names();
 
 // Renders every figure of figure_specs(trace) from `trace` into out_dir (created if missing):
 // <stem>.png, <stem>.csv (if o.write_csv) and index.html. Returns the paths written, in that order

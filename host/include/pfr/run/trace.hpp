@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -54,6 +55,9 @@ struct Trace {
     // simulation) of the path, i.e. after any limiting and scaling: what the arm is asked to
     // follow.
     std::vector<Vec3> waypoints_in;
+    // Where the desired path begins, inches: the start's direct conversion, where the arm is at
+    // tick 0 (waypoints_in, like the MCU's FIFO, holds only the points after it). NaN: unknown.
+    Vec3 start_in{NAN, NAN, NAN};
     std::vector<Vec3> waypoints_q; // the same path as joint waypoints, rad (what the MCU got)
     // The path as generated, before the conversion's limiting and scaling, inches; start first
     // is not included (as waypoints_in). Equal to waypoints_in when nothing was limited or scaled.

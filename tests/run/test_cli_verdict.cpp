@@ -1,0 +1,226 @@
+// `pfr run` and `pfr report` from the outside: the verdict and --tolerance, --check's exit
+// status, and output directories a previous run left (SIL only: no LCM, no namespace needed).
+// SPDX-License-Identifier: MIT
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kPfr = PFR_BIN;
+
+// A fresh directory under /tmp, removed at the end unless the test failed (kept to look at).
+class TempDir {
+  public:
+    TempDir() {
+        char tmpl[] = "/tmp/pfr-test-verdict.XXXXXX";
+        if (mkdtemp(tmpl) == nullptr) {
+            throw std::runtime_error("mkdtemp failed");
+        }
+        path_ = tmpl;
+    }
+    ~TempDir() {
+        if (::testing::Test::HasFailure()) {
+            std::fprintf(stderr, "kept %s for inspection\n", path_.c_str());
+            return;
+        }
+        std::error_code ec;
+        fs::remove_all(path_, ec);
+    }
+    TempDir(const TempDir &) = delete;
+    TempDir &operator=(const TempDir &) = delete;
+    std::string operator/(const std::string &name) const { return path_ + "/" + name; }
+
+  private:
+    std::string path_;
+};
+
+std::string quote(const std::string &s) {
+    std::string q = "'";
+    for (char c : s) {
+        q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    }
+    return q + "'";
+}
+
+std::string slurp(const std::string &path) {
+    std::ifstream f(path);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+struct Result {
+    int status = -1;
+    std::string out, err;
+};
+
+// pfr ARGS..., its exit status, stdout and stderr.
+Result pfr(const std::vector<std::string> &args, const TempDir &tmp) {
+    std::string cmd = quote(kPfr);
+    for (const auto &a : args) {
+        cmd += " " + quote(a);
+    }
+    const std::string out = tmp / "stdout", err = tmp / "stderr";
+    cmd += " >" + quote(out) + " 2>" + quote(err);
+    const int st = std::system(cmd.c_str());
+    Result r;
+    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+}
+
+nlohmann::json read_json(const std::string &path) {
+    auto j = nlohmann::json::parse(slurp(path), nullptr, false);
+    if (!j.is_object()) {
+        ADD_FAILURE() << path << ": missing or not a JSON object";
+        return nlohmann::json::object();
+    }
+    return j;
+}
+
+// GIVEN the demo circle in SIL (position method, STEP, the thesis' VALMIN), WHEN it runs with
+// the default tolerance (the thesis' 1 mil) and --check, THEN it exits 0 with a pass: its peak
+// path error at advances (0.712 mil on Y at the time of writing) is within 1 mil on every axis.
+// The distance between advances (4.36 mil) is above it and is noted, not failed.
+TEST(RunVerdictCli, TheCirclePassesAtOneMil) {
+    TempDir tmp;
+    const Result r = pfr(
+        {"run", "circle", "--mode", "sil", "--out", tmp / "run", "--no-report", "--check"}, tmp);
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    const auto s = read_json(tmp / "run/summary.json");
+    EXPECT_EQ(s["tolerance_mil"].get<double>(), 1.0);
+    const auto &v = s["verdict"];
+    EXPECT_EQ(v["result"], "pass") << v.dump(2);
+    EXPECT_TRUE(v["reasons"].empty()) << v.dump(2);
+    const auto pe = s["peak_path_error_mil"].get<std::vector<double>>();
+    ASSERT_EQ(pe.size(), 3u);
+    for (double e : pe) {
+        EXPECT_GT(e, 0.0);
+        EXPECT_LE(e, 1.0);
+    }
+    const double peak = s["peak_path_distance_mil"].get<double>();
+    const double rms = s["rms_path_distance_mil"].get<double>();
+    std::printf("circle SIL: at advances [%.3f %.3f %.3f] mil; distance to path peak %.3f mil "
+                "(t = %.5f s), rms %.3f mil; verdict %s\n",
+                pe[0], pe[1], pe[2], peak, s["peak_path_distance_t_s"].get<double>(), rms,
+                v["result"].get<std::string>().c_str());
+    EXPECT_GT(rms, 0.0);
+    EXPECT_LE(rms, peak);
+    EXPECT_EQ(v["warnings"].size(), peak > 1.0 ? 1u : 0u) << v.dump(2);
+    EXPECT_NE(r.out.find("verdict PASS at 1 mil"), std::string::npos) << r.out;
+}
+
+// GIVEN a tolerance of 0.1 mil, below the circle's at-advance error, WHEN it runs, THEN the
+// verdict fails naming the error, pfr run exits 0 without --check and 3 (its own code) with it,
+// and pfr report with the same tolerance opens its page with FAIL.
+TEST(RunVerdictCli, ATenthOfAMilFailsAndCheckExitsThree) {
+    TempDir tmp;
+    Result r = pfr({"run", "circle", "--mode", "sil", "--out", tmp / "run", "--no-report",
+                    "--tolerance", "0.1"},
+                   tmp);
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    const auto s = read_json(tmp / "run/summary.json");
+    EXPECT_EQ(s["tolerance_mil"].get<double>(), 0.1);
+    EXPECT_EQ(s["outcome"], "done");
+    const auto &v = s["verdict"];
+    EXPECT_EQ(v["result"], "fail");
+    ASSERT_FALSE(v["reasons"].empty());
+    for (const auto &reason : v["reasons"]) {
+        EXPECT_NE(reason.get<std::string>().find("path error at waypoint advances on "),
+                  std::string::npos)
+            << reason;
+    }
+    r = pfr({"run", "circle", "--mode", "sil", "--out", tmp / "run", "--no-report", "--tolerance",
+             "0.1", "--check", "-q"},
+            tmp);
+    EXPECT_EQ(r.status, 3) << r.out << r.err;
+    EXPECT_NE(r.out.find("verdict FAIL at 0.1 mil"), std::string::npos) << r.out;
+    EXPECT_NE(r.err.find("--check"), std::string::npos) << r.err;
+
+    r = pfr({"report", tmp / "run", "--out", tmp / "run/report", "--tolerance", "0.1"}, tmp);
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    const std::string html = slurp(tmp / "run/report/index.html");
+    const size_t fail = html.find(">FAIL<");
+    ASSERT_NE(fail, std::string::npos);
+    EXPECT_LT(fail, html.find("<table")) << "the verdict comes first";
+    EXPECT_NE(html.find("path error at waypoint advances on "), std::string::npos);
+    // the raw files of the run, from the report's directory
+    for (const char *f : {"run.lcmlog", "trace.csv", "summary.json"}) {
+        EXPECT_NE(html.find("href=\"../" + std::string(f) + "\""), std::string::npos) << f;
+    }
+    // the path error figure's guides at the same tolerance: a tolerance series of 0.1 mil
+    std::istringstream csv(slurp(tmp / "run/report/path_error.csv"));
+    int guides = 0;
+    for (std::string line; std::getline(csv, line);) {
+        guides +=
+            line.find("tolerance") != std::string::npos && line.find("0.1 mil") != std::string::npos
+                ? 1
+                : 0;
+    }
+    EXPECT_GT(guides, 0) << "no tolerance guide at 0.1 mil in path_error.csv";
+}
+
+TEST(RunVerdictCli, ABadToleranceIsExitTwoNamingTheOption) {
+    TempDir tmp;
+    ASSERT_EQ(pfr({"run", "linear-1", "--out", tmp / "good", "--no-report", "-q"}, tmp).status, 0);
+    for (const char *bad : {"0", "-1", "nan", "inf", "abc"}) {
+        for (const std::vector<std::string> &cmd :
+             {std::vector<std::string>{"run", "linear-1", "--out", tmp / "bad", "--tolerance", bad},
+              std::vector<std::string>{"report", tmp / "good", "--tolerance", bad}}) {
+            const Result r = pfr(cmd, tmp);
+            EXPECT_EQ(r.status, 2) << cmd[0] << " --tolerance " << bad << ": " << r.err;
+            EXPECT_NE(r.err.find("--tolerance"), std::string::npos) << r.err;
+        }
+    }
+    EXPECT_FALSE(fs::exists(tmp / "bad")) << "nothing run";
+}
+
+// GIVEN a run with its report in OUT, WHEN another path runs into OUT with --no-report, THEN
+// none of the old report is left beside the new summary (issue 12: an index.html titled
+// linear-1 beside a summary.json for circle), and the user's own file is.
+TEST(RunVerdictCli, ANoReportRerunLeavesNoOldReport) {
+    TempDir tmp;
+    const std::string out = tmp / "out";
+    ASSERT_EQ(pfr({"run", "linear-1", "--out", out, "-q"}, tmp).status, 0);
+    ASSERT_TRUE(fs::exists(out + "/index.html"));
+    ASSERT_TRUE(fs::exists(out + "/path_error.png"));
+    std::ofstream(out + "/notes.txt") << "mine";
+    const Result r = pfr({"run", "circle", "--out", out, "--no-report", "-q"}, tmp);
+    ASSERT_EQ(r.status, 0) << r.err;
+    std::vector<std::string> names;
+    for (const auto &e : fs::directory_iterator(out)) {
+        names.push_back(e.path().filename().string());
+    }
+    std::sort(names.begin(), names.end());
+    EXPECT_EQ(names,
+              (std::vector<std::string>{"notes.txt", "run.lcmlog", "summary.json", "trace.csv"}));
+    EXPECT_EQ(read_json(out + "/summary.json")["path"], "circle");
+}
+
+TEST(RunVerdictCli, ANonEmptyDirectoryOfSomebodyElsesIsRefused) {
+    TempDir tmp;
+    const std::string out = tmp / "theirs";
+    fs::create_directories(out);
+    std::ofstream(out + "/thesis.tex") << "x";
+    const Result r = pfr({"run", "linear-1", "--out", out, "--no-report"}, tmp);
+    EXPECT_EQ(r.status, 2) << r.out << r.err;
+    EXPECT_NE(r.err.find("--out: " + out), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("thesis.tex"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out + "/run.lcmlog"));
+    EXPECT_TRUE(fs::exists(out + "/thesis.tex"));
+}
+
+} // namespace
