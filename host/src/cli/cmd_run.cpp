@@ -135,7 +135,7 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
     sub->add_option("--see-also", a->see_also,
                     "TEXT=HREF: a link in index.html's See also list (e.g. another run's "
                     "report); repeatable");
-    return [a] {
+    return [a, sub] {
         pfr::run::Links links;
         for (const auto &s : a->see_also) {
             const size_t eq = s.find('=');
@@ -163,6 +163,12 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         }
         if (a->mode != "sil") {
             a->run.log_mode = a->mode; // hil or pil: the plant node records it
+        }
+        // QEMU on a loaded host can stall for a good part of a second (seen once in an
+        // articulated circle, 0.51 s with nothing from the board, while builds ran on both
+        // cores): give a PIL board 5 s of re-requests before declaring it lost, unless asked.
+        if (a->mode == "pil" && sub->get_option("--max-rerequests")->count() == 0) {
+            a->run.max_rerequests = 500;
         }
         auto meta = a->mode == "sil" ? run_sil(a->run, spec) : run_hil(a->run);
         meta.tolerance_mil = a->tolerance_mil;
