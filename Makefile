@@ -28,13 +28,16 @@ test: build firmware
 bench: build firmware
 	tools/bench.sh $(BUILD)
 
-demo: build
+# The demo builds only the three programs it runs (not the tests): much less to compile.
+demo: deps $(BUILD)/build.ninja
+	cmake --build $(BUILD) -j $(JOBS) --target pfr pfr-plant pfr-mcu
 	$(BUILD)/bin/pfr run circle --robot articulated --mode hil --out out/demo/articulated \
 	  --see-also 'the same circle on the cartesian robot=../index.html'
 	$(BUILD)/bin/pfr run circle --mode hil --out out/demo \
 	  --see-also 'the circle through the articulated arm (Table 7.1, HIL)=articulated/index.html'
 
-pil-demo: build firmware
+pil-demo: deps $(BUILD)/build.ninja firmware
+	cmake --build $(BUILD) -j $(JOBS) --target pfr pfr-plant pfr-pil
 	$(BUILD)/bin/pfr run circle --mode pil --out out/pil-demo
 
 format:

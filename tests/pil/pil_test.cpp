@@ -712,7 +712,7 @@ TEST(PilRun, CircleSilHilPilSameHash) {
             << mode;
         EXPECT_EQ(s[mode].value("ticks", 0ull), s["sil"].value("ticks", 1ull)) << mode;
     }
-    // The cartesian circle's costliest tick fits in one 50 us tick at 50 MHz (measured 1456).
+    // The cartesian circle's costliest tick fits in one 50 us tick at 50 MHz (measured 1493).
     expect_clean_pil_summary(s["pil"], 2500.0);
 }
 
