@@ -24,6 +24,19 @@ if(CMAKE_CROSSCOMPILING)
   return()
 endif()
 
+# The version every program's --version prints: the project's, and the git commit it was
+# configured from (reconfigure to refresh it; "+dirty" when the tree had local changes).
+set(PFR_VERSION_STRING ${PROJECT_VERSION})
+find_package(Git QUIET)
+if(GIT_FOUND AND EXISTS ${PROJECT_SOURCE_DIR}/.git)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty=+dirty --abbrev=12
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE _pfr_git
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _pfr_git_rc)
+  if(_pfr_git_rc EQUAL 0 AND _pfr_git)
+    set(PFR_VERSION_STRING "${PROJECT_VERSION} (${_pfr_git})")
+  endif()
+endif()
+
 include(CTest)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)

@@ -29,7 +29,8 @@ static void usage(FILE *f) {
         "  --seed N           seed of the drop/duplicate sequence (default 1)\n"
         "  --exit-with-parent end when the process that started this one ends (pfr run\n"
         "                     --mode hil uses it; a pfr-mcu started by hand serves run after run)\n"
-        "  -h, --help         this help\n");
+        "  -h, --help         this help\n"
+        "  --version          the version and the git commit it was built from\n");
 }
 
 static int parse_prob(const char *s, double *out) {
@@ -43,11 +44,15 @@ static int parse_prob(const char *s, double *out) {
 }
 
 int main(int argc, char **argv) {
-    static const struct option longopts[] = {
-        {"lcm-url", required_argument, NULL, 'u'}, {"watchdog-ms", required_argument, NULL, 'w'},
-        {"drop", required_argument, NULL, 'd'},    {"dup", required_argument, NULL, 'D'},
-        {"seed", required_argument, NULL, 's'},    {"exit-with-parent", no_argument, NULL, 'P'},
-        {"help", no_argument, NULL, 'h'},          {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {{"lcm-url", required_argument, NULL, 'u'},
+                                             {"watchdog-ms", required_argument, NULL, 'w'},
+                                             {"drop", required_argument, NULL, 'd'},
+                                             {"dup", required_argument, NULL, 'D'},
+                                             {"seed", required_argument, NULL, 's'},
+                                             {"exit-with-parent", no_argument, NULL, 'P'},
+                                             {"help", no_argument, NULL, 'h'},
+                                             {"version", no_argument, NULL, 'V'},
+                                             {NULL, 0, NULL, 0}};
     hal_host_options_t opt = {NULL, 0.0, 0.0, 1u};
     long watchdog_ms = 200;
     int exit_with_parent = 0;
@@ -55,6 +60,9 @@ int main(int argc, char **argv) {
     while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
         char *end = NULL;
         switch (c) {
+        case 'V':
+            printf("pfr-mcu %s\n", PFR_VERSION_STRING);
+            return 0;
         case 'u':
             opt.lcm_url = optarg;
             break;

@@ -28,6 +28,7 @@ int main(int argc, char **argv) {
     for (auto &[name, setup] : registry()) {
         actions.emplace(name, setup(app));
     }
+    app.set_version_flag("--version", "pfr " PFR_VERSION_STRING);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError &e) {

@@ -20,6 +20,7 @@ int main(int argc, char **argv) {
     pfr::run::add_run_options(&app, a);
     pfr::run::add_hil_options(&app, a);
     app.add_flag("--progress", progress, "a progress line on stderr every second");
+    app.set_version_flag("--version", "pfr-plant " PFR_VERSION_STRING);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError &e) {

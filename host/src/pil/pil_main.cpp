@@ -136,6 +136,7 @@ int main(int argc, char **argv) {
         ->check(CLI::Range(0.1, 600.0));
     app.add_option("--stats", stats_file, "write the bridge's counters as JSON to FILE at exit");
     app.add_flag("-v,--verbose", verbose, "a line on stderr per frame");
+    app.set_version_flag("--version", "pfr-pil " PFR_VERSION_STRING);
     img->excludes(ser);
     icount->excludes(ser);
     qarg->excludes(ser);
