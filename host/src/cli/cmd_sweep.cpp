@@ -13,12 +13,13 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include "pfr/report/plot.hpp"
+#include "pfr/report/render.hpp"
+#include "pfr/run/args.hpp"
 #include "pfr/run/outputs.hpp"
 #include "pfr/run/steps.hpp"
 #include "pfr/run/sweep.hpp"
@@ -96,29 +97,6 @@ void write_text(const std::string &path, const std::string &text) {
     pfr::run::write_file_atomic(path, text);
 }
 
-std::string html_escape(const std::string &s) {
-    std::string o;
-    for (char ch : s) {
-        switch (ch) {
-        case '<':
-            o += "&lt;";
-            break;
-        case '>':
-            o += "&gt;";
-            break;
-        case '&':
-            o += "&amp;";
-            break;
-        case '"':
-            o += "&quot;";
-            break;
-        default:
-            o += ch;
-        }
-    }
-    return o;
-}
-
 std::string shell_words(const std::vector<std::string> &args) {
     std::string s = "pfr run";
     for (const auto &a : args) {
@@ -139,11 +117,12 @@ std::string mil(double in) {
 void write_index(const std::string &dir, const std::string &title, const SweepGrid &g,
                  const std::vector<SweepRow> &rows, const std::vector<std::string> &pngs) {
     std::ostringstream h;
-    h << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>" << html_escape(title)
+    h << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>"
+      << pfr::report::html_escape(title)
       << "</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
          "td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}td.l{text-align:left;"
          "font-family:monospace;font-size:80%}img{max-width:100%}</style></head><body>\n<h1>"
-      << html_escape(title) << "</h1>\n<p>" << rows.size()
+      << pfr::report::html_escape(title) << "</h1>\n<p>" << rows.size()
       << " SIL runs. Files: <a href=\"sweep.json\">sweep.json</a>, <a "
          "href=\"sweep.csv\">sweep.csv</a>. Each row's command reproduces that run with its own "
          "report.</p>\n";
@@ -152,21 +131,21 @@ void write_index(const std::string &dir, const std::string &title, const SweepGr
     }
     h << "<table><tr><th>#</th>";
     for (const auto &a : g.axes) {
-        h << "<th>" << html_escape(a.key) << "</th>";
+        h << "<th>" << pfr::report::html_escape(a.key) << "</th>";
     }
     h << "<th>outcome</th><th>completion, s</th><th>peak X, mil</th><th>peak Y, mil</th><th>"
          "peak Z, mil</th><th>command</th></tr>\n";
     for (const auto &r : rows) {
         h << "<tr><td>" << r.index << "</td>";
         for (const auto &v : g.values_of(r.index)) {
-            h << "<td>" << html_escape(v) << "</td>";
+            h << "<td>" << pfr::report::html_escape(v) << "</td>";
         }
         char t[32];
         std::snprintf(t, sizeof t, "%.4f", r.completion_time_s);
-        h << "<td>" << html_escape(r.outcome) << "</td><td>" << t << "</td><td>"
+        h << "<td>" << pfr::report::html_escape(r.outcome) << "</td><td>" << t << "</td><td>"
           << mil(r.peak_path_error_in[0]) << "</td><td>" << mil(r.peak_path_error_in[1])
           << "</td><td>" << mil(r.peak_path_error_in[2]) << "</td><td class=\"l\">"
-          << html_escape(shell_words(g.args_of(r.index))) << "</td></tr>\n";
+          << pfr::report::html_escape(shell_words(g.args_of(r.index))) << "</td></tr>\n";
     }
     h << "</table></body></html>\n";
     write_text(dir + "/index.html", h.str());
@@ -203,7 +182,8 @@ void plot_log_errors(const std::string &file, const std::string &title, const st
         ax.hline(std::log10(hline_mil), {rp::kMuted, true, 2.0, rp::Dash::dashed}, hline_label);
     }
     ax.set_legend(rp::LegendLoc::best);
-    cv::imwrite(file, fig.render());
+    const auto png = pfr::report::encode_png(fig.render(), pfr::report::Options{}.png_compression);
+    pfr::report::write_file_atomic(file, png.data(), png.size()); // whole or absent, as a run's
     write_text(file.substr(0, file.size() - 4) + ".csv", fig.csv());
 }
 
@@ -456,9 +436,7 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
             g.kind = "interval";
             g.base = {ia->path, "--robot", ia->c.robot, "--method", "velocity"};
             if (!std::isnan(ia->tv_frac)) {
-                char b[32];
-                std::snprintf(b, sizeof b, "%.17g", ia->tv_frac);
-                g.base.insert(g.base.end(), {"--tv-frac", b});
+                g.base.insert(g.base.end(), {"--tv-frac", pfr::run::num17(ia->tv_frac)});
             }
             const auto excs = split_list(ia->excitations, "--excitation");
             const auto ivs =
@@ -553,9 +531,7 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
             std::vector<std::string> base = {ma->path,   "--robot",      ma->c.robot,   "--method",
                                              "velocity", "--excitation", ma->excitation};
             if (!std::isnan(ma->tv_frac)) {
-                char b[32];
-                std::snprintf(b, sizeof b, "%.17g", ma->tv_frac);
-                base.insert(base.end(), {"--tv-frac", b});
+                base.insert(base.end(), {"--tv-frac", pfr::run::num17(ma->tv_frac)});
             }
             auto ok_at = [&](double t) {
                 char b[32];

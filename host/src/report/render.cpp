@@ -53,9 +53,7 @@ std::vector<unsigned char> encode_png(const cv::Mat &img, int level) {
     return buf;
 }
 
-namespace {
-
-std::string esc(const std::string &s) {
+std::string html_escape(const std::string &s) {
     std::string o;
     for (char c : s) {
         switch (c) {
@@ -78,13 +76,13 @@ std::string esc(const std::string &s) {
     return o;
 }
 
-} // namespace
+namespace {} // namespace
 
 std::string index_html(const run::Trace &t, const Options &o) {
     const std::string title = o.title.empty() ? (t.name.empty() ? "run" : t.name) : o.title;
     std::string h;
     h += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
-    h += "<title>pfr report: " + esc(title) + "</title>\n";
+    h += "<title>pfr report: " + html_escape(title) + "</title>\n";
     h += "<style>\n"
          "body{font-family:sans-serif;margin:1em auto;max-width:1640px;padding:0 1em;color:#222}\n"
          "table{border-collapse:collapse;margin-bottom:1.5em}\n"
@@ -104,7 +102,7 @@ std::string index_html(const run::Trace &t, const Options &o) {
          ".verdict ul{margin:.3em 0;font-size:1.1em}\n"
          "table.headline{font-size:1.25em}\n"
          "</style>\n</head>\n<body>\n";
-    h += "<h1>pfr report: " + esc(title) + "</h1>\n";
+    h += "<h1>pfr report: " + html_escape(title) + "</h1>\n";
     // The answer first: did the run meet its tolerance, and by how much.
     if (!o.verdict.empty()) {
         const bool pass = o.verdict == "pass";
@@ -113,14 +111,14 @@ std::string index_html(const run::Trace &t, const Options &o) {
         if (!o.verdict_reasons.empty()) {
             h += "<ul class=\"reasons\">\n";
             for (const std::string &r : o.verdict_reasons) {
-                h += "<li>" + esc(r) + "</li>\n";
+                h += "<li>" + html_escape(r) + "</li>\n";
             }
             h += "</ul>\n";
         }
         if (!o.verdict_warnings.empty()) {
             h += "<ul class=\"warnings\">\n";
             for (const std::string &w : o.verdict_warnings) {
-                h += "<li>note: " + esc(w) + "</li>\n";
+                h += "<li>note: " + html_escape(w) + "</li>\n";
             }
             h += "</ul>\n";
         }
@@ -129,41 +127,41 @@ std::string index_html(const run::Trace &t, const Options &o) {
     if (!o.headline.empty()) {
         h += "<table class=\"headline\">\n";
         for (const auto &[k, v] : o.headline) {
-            h += "<tr><th>" + esc(k) + "</th><td>" + esc(v) + "</td></tr>\n";
+            h += "<tr><th>" + html_escape(k) + "</th><td>" + html_escape(v) + "</td></tr>\n";
         }
         h += "</table>\n";
     }
     if (!o.summary.empty()) {
         h += "<h2>Run</h2>\n<table>\n";
         for (const auto &[k, v] : o.summary) {
-            h += "<tr><th>" + esc(k) + "</th><td>" + esc(v) + "</td></tr>\n";
+            h += "<tr><th>" + html_escape(k) + "</th><td>" + html_escape(v) + "</td></tr>\n";
         }
         h += "</table>\n";
     }
     if (!o.files.empty()) {
         h += "<h2>Files</h2>\n<ul>\n";
         for (const auto &[text, href] : o.files) {
-            h += "<li><a href=\"" + esc(href) + "\">" + esc(text) + "</a></li>\n";
+            h += "<li><a href=\"" + html_escape(href) + "\">" + html_escape(text) + "</a></li>\n";
         }
         h += "</ul>\n";
     }
     if (!o.links.empty()) {
         h += "<h2>See also</h2>\n<ul>\n";
         for (const auto &[text, href] : o.links) {
-            h += "<li><a href=\"" + esc(href) + "\">" + esc(text) + "</a></li>\n";
+            h += "<li><a href=\"" + html_escape(href) + "\">" + html_escape(text) + "</a></li>\n";
         }
         h += "</ul>\n";
     }
     const std::vector<FigureSpec> specs = figure_specs(t);
     h += "<h2>Figures</h2>\n<ul>\n";
     for (const FigureSpec &f : specs) {
-        h += "<li><a href=\"#" + f.stem + "\">" + esc(f.caption) + "</a></li>\n";
+        h += "<li><a href=\"#" + f.stem + "\">" + html_escape(f.caption) + "</a></li>\n";
     }
     h += "</ul>\n";
     for (const FigureSpec &f : specs) {
         h += "<figure id=\"" + f.stem + "\">\n<img src=\"" + f.stem + ".png\" width=\"" +
              std::to_string(o.width) + "\" height=\"" + std::to_string(o.height) + "\" alt=\"" +
-             esc(f.caption) + "\">\n<figcaption>" + esc(f.caption);
+             html_escape(f.caption) + "\">\n<figcaption>" + html_escape(f.caption);
         if (o.write_csv) {
             h += " (<a href=\"" + f.stem + ".csv\">data as drawn, CSV</a>)";
         }

@@ -183,11 +183,6 @@ void check_reach(const std::string &path, const std::vector<Vec3> &wps, const Ve
     }
 }
 
-std::string num17(double v) {
-    char b[40];
-    std::snprintf(b, sizeof(b), "%.17g", v);
-    return b;
-}
 } // namespace
 
 std::vector<std::string> robot_sets(const RunArgs &a) {
@@ -309,6 +304,12 @@ void apply_robot(const robot::Robot &rb, RunOptions &o) {
     o.robot_kind = rb.mcu_kind();
     o.resync_always = sv.resync == "always";
     o.km_schedule_pose = sv.km_schedule == "pose";
+}
+
+std::string num17(double v) {
+    char b[40];
+    std::snprintf(b, sizeof(b), "%.17g", v);
+    return b;
 }
 
 RunSpec make_spec(const RunArgs &a) {

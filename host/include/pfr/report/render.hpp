@@ -31,6 +31,9 @@ void write_file_atomic(const std::string &path, const std::string &text);
 // same pixels always give the same bytes.
 std::vector<unsigned char> encode_png(const cv::Mat &img, int level);
 
+// s with & < > " as HTML entities (text and attribute values).
+std::string html_escape(const std::string &s);
+
 // The index page: title, the verdict with its reasons and warnings (o.verdict, when set), the
 // headline figures (o.headline), the summary table (o.summary), the raw files (o.files), See also
 // (o.links), then every figure of figure_specs(t) with its caption and CSV link; every text

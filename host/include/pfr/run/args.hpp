@@ -65,6 +65,9 @@ struct RunArgs {
     std::string log_mode = "hil";
 };
 
+// v as a command-line number that reads back as the same double ("%.17g").
+std::string num17(double v);
+
 // Adds the path argument and the run options to `app` (both commands share them).
 void add_run_options(CLI::App *app, RunArgs &a);
 // Adds the plant node's transport options (timeouts, pacing, fault injection).
