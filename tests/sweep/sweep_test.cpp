@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "pfr/run/args.hpp"
 #include "pfr/run/sweep.hpp"
 
 namespace {
@@ -207,6 +208,101 @@ TEST(SweepCli, RowEqualsPfrRun) {
     EXPECT_EQ(row["ticks"], sum["ticks"]);
     EXPECT_EQ(row["peak_path_error_in"], sum["peak_path_error_in"]);
     EXPECT_EQ(row["completion_time_s"], sum["completion_time_s"]);
+    // The row is summarised in memory, the run from its log: the same verdict and distances.
+    EXPECT_EQ(row["verdict"], sum["verdict"]["result"]);
+    EXPECT_EQ(row["peak_path_distance_in"], sum["peak_path_distance_in"]);
+    EXPECT_EQ(row["rms_path_distance_in"], sum["rms_path_distance_in"]);
+    EXPECT_EQ(row["every_waypoint_once_in_order"], sum["every_waypoint_once_in_order"]);
+}
+
+// GIVEN --run-reports WHEN a grid runs THEN each run leaves what `pfr run` leaves in
+// runs/NNNN, index.html links each, and the rows are the ones without --run-reports (the
+// in-memory summary and the log's agree); shards' runs/ are carried into the merge.
+TEST(SweepCli, RunReportsLinkedAndRowsUnchanged) {
+    TempDir t;
+    const std::string grid = "sweep grid linear-1 --set excitation=step,ramp -q";
+    ASSERT_EQ(pfr(grid + " --out " + t / "plain").rc, 0);
+    const auto r = pfr(grid + " --run-reports --out " + t / "rep");
+    ASSERT_EQ(r.rc, 0) << r.text;
+    auto plain = nlohmann::json::parse(slurp(t / "plain/sweep.json"));
+    auto rep = nlohmann::json::parse(slurp(t / "rep/sweep.json"));
+    ASSERT_EQ(rep["rows"].size(), 2u);
+    for (std::size_t i = 0; i < 2; i++) {
+        const std::string dir = "rep/runs/000" + std::to_string(i);
+        EXPECT_EQ(rep["rows"][i]["report"], "runs/000" + std::to_string(i) + "/index.html");
+        for (const char *f : {"/run.lcmlog", "/trace.csv", "/summary.json", "/index.html"}) {
+            EXPECT_TRUE(std::filesystem::exists(t / (dir + f))) << dir << f;
+        }
+        const auto sum = nlohmann::json::parse(slurp(t / (dir + "/summary.json")));
+        EXPECT_EQ(sum["command_hash"], rep["rows"][i]["command_hash"]);
+        rep["rows"][i].erase("report");
+    }
+    EXPECT_EQ(plain["rows"], rep["rows"]);
+    const std::string index = slurp(t / "rep/index.html");
+    EXPECT_NE(index.find("href=\"runs/0001/index.html\""), std::string::npos);
+    EXPECT_EQ(slurp(t / "plain/index.html").find("runs/0001"), std::string::npos);
+
+    ASSERT_EQ(pfr(grid + " --run-reports --shard 1/2 --out " + t / "s1").rc, 0);
+    ASSERT_EQ(pfr(grid + " --run-reports --shard 2/2 --out " + t / "s2").rc, 0);
+    ASSERT_EQ(pfr("sweep merge " + t / "s1" + " " + t / "s2" + " --out " + t / "m").rc, 0);
+    EXPECT_EQ(slurp(t / "m/sweep.json"), slurp(t / "rep/sweep.json"));
+    EXPECT_TRUE(std::filesystem::exists(t / "m/runs/0001/index.html"));
+    EXPECT_TRUE(std::filesystem::exists(t / "m/runs/0000/summary.json"));
+}
+
+// GIVEN Table 4.2's ROBSIM1 rows WHEN swept THEN each row is `pfr step`'s time for that step
+// (the same function, not a model of it), beside the thesis' (Table 4.2: X, 1.00 in: 40.5 ms);
+// one or two jobs and two shards merged give the same bytes; the figure is written.
+TEST(SweepCli, StepsOnTheSweepMachinery) {
+    TempDir t;
+    const std::string steps = "sweep steps --program ROBSIM1 -q";
+    ASSERT_EQ(pfr(steps + " --jobs 1 --out " + t / "j1").rc, 0);
+    ASSERT_EQ(pfr(steps + " --jobs 2 --out " + t / "j2").rc, 0);
+    EXPECT_EQ(slurp(t / "j1/sweep.json"), slurp(t / "j2/sweep.json"));
+    ASSERT_EQ(pfr(steps + " --shard 1/2 --out " + t / "s1").rc, 0);
+    ASSERT_EQ(pfr(steps + " --shard 2/2 --out " + t / "s2").rc, 0);
+    ASSERT_EQ(pfr("sweep merge " + t / "s1" + " " + t / "s2" + " --out " + t / "m").rc, 0);
+    EXPECT_EQ(slurp(t / "m/sweep.json"), slurp(t / "j1/sweep.json"));
+    for (const char *f : {"j1/steps.png", "j1/index.html", "m/steps.png", "j1/sweep.csv"}) {
+        EXPECT_TRUE(std::filesystem::exists(t / f)) << f;
+    }
+    const auto j = nlohmann::json::parse(slurp(t / "j1/sweep.json"));
+    ASSERT_EQ(j["rows"].size(), 18u); // 6 ROBSIM1 sizes x 3 axes
+    const auto &row = j["rows"][0];
+    EXPECT_EQ(row["set"]["step"], "ROBSIM1:1");
+    EXPECT_EQ(row["set"]["axis"], "x");
+    EXPECT_DOUBLE_EQ(row["thesis_s"].get<double>(), 40.5e-3);
+    const auto step = pfr("step --axis x --size 1 --json");
+    ASSERT_EQ(step.rc, 0) << step.text;
+    const auto sj = nlohmann::json::parse(step.text);
+    EXPECT_EQ(row["time_s"], sj["time_s"]) << step.text;
+    EXPECT_EQ(pfr("sweep steps --program ROBSIM9 -q --out " + t / "bad").rc, 2);
+}
+
+// --points N: the waypoint ceil(k M / N) - 1 for k = 1..N (hand-computed for M = 10, N = 3:
+// 3, 6, 9), so the last is kept; N > M is refused naming the file.
+TEST(SweepPoints, SubsampleEvenlyKeepingTheLast) {
+    std::vector<pfr::run::Vec3> w;
+    for (int i = 0; i < 10; i++) {
+        w.push_back({static_cast<double>(i), 0.0, 0.0});
+    }
+    const auto s = pfr::run::subsample_waypoints(w, 3, "p.toml");
+    ASSERT_EQ(s.size(), 3u);
+    EXPECT_EQ(s[0][0], 3.0);
+    EXPECT_EQ(s[1][0], 6.0);
+    EXPECT_EQ(s[2][0], 9.0);
+    EXPECT_EQ(pfr::run::subsample_waypoints(w, 0, "p.toml").size(), 10u);
+    EXPECT_EQ(pfr::run::subsample_waypoints(w, 10, "p.toml").size(), 10u);
+    EXPECT_THROW(pfr::run::subsample_waypoints(w, 11, "p.toml"), std::invalid_argument);
+    TempDir t;
+    const auto r = pfr("run circle --points 50 --no-report -q --out " + t / "r");
+    ASSERT_EQ(r.rc, 0) << r.text;
+    const auto sum = nlohmann::json::parse(slurp(t / "r/summary.json"));
+    EXPECT_EQ(sum["points"], 50);
+    EXPECT_EQ(sum["config"]["points"], 50);
+    const auto bad = pfr("run circle --points 100000 --no-report -q --out " + t / "b");
+    EXPECT_EQ(bad.rc, 2);
+    EXPECT_NE(bad.text.find("has only"), std::string::npos) << bad.text;
 }
 
 // GIVEN a grid where one value cannot finish (max-time shorter than the path) THEN that run is

@@ -21,7 +21,6 @@
 #include "pfr/report/render.hpp"
 #include "pfr/run/args.hpp"
 #include "pfr/run/outputs.hpp"
-#include "pfr/run/steps.hpp"
 #include "pfr/run/sweep.hpp"
 
 namespace {
@@ -29,10 +28,6 @@ using pfr::cli::BadInput;
 using pfr::run::SweepAxis;
 using pfr::run::SweepGrid;
 using pfr::run::SweepRow;
-
-const char *axis_name(int a) {
-    return a == 0 ? "x" : (a == 1 ? "y" : "z");
-}
 
 std::vector<std::string> split_list(const std::string &text, const std::string &option) {
     std::vector<std::string> v;
@@ -76,10 +71,15 @@ struct Common {
     bool json = false;
     bool quiet = false;
     std::string robot = "cartesian";
+    double tolerance_mil = pfr::run::kDefaultToleranceMil;
+    bool run_reports = false;
 };
 
-void add_common(CLI::App *sub, Common &c, const std::string &default_out) {
+// `runs`: the sweep is of `pfr run`s (not Table 4.2's steps): robot, verdict, per-run reports.
+void add_common(CLI::App *sub, Common &c, const std::string &default_out, bool runs = true) {
     c.out = default_out;
+    sub->footer("Exit status: 0 the sweep ran (a run that failed is a row with its outcome); 2 "
+                "bad input (options, grid, shard, OUT not writable).");
     sub->add_option("--jobs", c.jobs, "runs in parallel (0: one per core)")->capture_default_str();
     sub->add_option("--out", c.out, "output directory: sweep.json, sweep.csv, PNG, index.html")
         ->capture_default_str();
@@ -89,63 +89,102 @@ void add_common(CLI::App *sub, Common &c, const std::string &default_out) {
         ->capture_default_str();
     sub->add_flag("--json", c.json, "print sweep.json on stdout instead of the table");
     sub->add_flag("-q,--quiet", c.quiet, "no progress on stderr");
+    if (!runs) {
+        return;
+    }
     sub->add_option("--robot", c.robot, "robot: a shipped name or a robot TOML file")
         ->capture_default_str();
+    sub->add_option("--tolerance", c.tolerance_mil,
+                    "each run's verdict: tolerance on the path error at advances, mil")
+        ->capture_default_str();
+    sub->add_flag("--run-reports", c.run_reports,
+                  "also write each run's own outputs and report (log, trace.csv, summary.json, "
+                  "figures) into OUT/runs/NNNN, linked from index.html (slower: a report per run)");
 }
 
 void write_text(const std::string &path, const std::string &text) {
     pfr::run::write_file_atomic(path, text);
 }
 
-std::string shell_words(const std::vector<std::string> &args) {
-    std::string s = "pfr run";
-    for (const auto &a : args) {
+std::string shell_words(const std::vector<std::string> &words) {
+    std::string s;
+    for (const auto &a : words) {
         const bool plain = a.find_first_of(" \t'\"\\$`*?;&|<>()") == std::string::npos;
-        s += " " + (plain ? a : "'" + a + "'");
+        s += (s.empty() ? "" : " ") + (plain ? a : "'" + a + "'");
     }
     return s;
 }
 
-std::string mil(double in) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.3f", in * 1e3);
-    return b;
+std::string fixed(double v, const char *format) {
+    if (!std::isfinite(v)) {
+        return "-";
+    }
+    char t[32];
+    std::snprintf(t, sizeof t, format, v);
+    return t;
 }
 
-// index.html: the table of runs (each with the `pfr run` command that reproduces it with its
-// full report) and the figures.
+// index.html: the figures, then the table of runs, each with its own report (--run-reports) and
+// the command that reproduces it.
 void write_index(const std::string &dir, const std::string &title, const SweepGrid &g,
                  const std::vector<SweepRow> &rows, const std::vector<std::string> &pngs) {
+    namespace rp = pfr::report;
+    const bool steps = g.kind == "steps";
     std::ostringstream h;
-    h << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>"
-      << pfr::report::html_escape(title)
+    h << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>" << rp::html_escape(title)
       << "</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
          "td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}td.l{text-align:left;"
-         "font-family:monospace;font-size:80%}img{max-width:100%}</style></head><body>\n<h1>"
-      << pfr::report::html_escape(title) << "</h1>\n<p>" << rows.size()
-      << " SIL runs. Files: <a href=\"sweep.json\">sweep.json</a>, <a "
-         "href=\"sweep.csv\">sweep.csv</a>. Each row's command reproduces that run with its own "
-         "report.</p>\n";
+         "font-family:monospace;font-size:80%}td.fail{color:#b00;font-weight:bold}"
+         "img{max-width:100%}</style></head><body>\n<h1>"
+      << rp::html_escape(title) << "</h1>\n<p>" << rows.size()
+      << (steps ? " single-axis steps (SIL)" : " SIL runs") << ". Files: <a href=\"sweep.json\">"
+      << "sweep.json</a>, <a href=\"sweep.csv\">sweep.csv</a>.";
+    if (!steps) {
+        h << " Verdict at " << fixed(g.tolerance_mil, "%g") << " mil per axis at advances.";
+    }
+    h << " Each row's command reproduces that run with its own report.</p>\n";
     for (const auto &p : pngs) {
         h << "<p><img src=\"" << p << "\" alt=\"" << p << "\"></p>\n";
     }
     h << "<table><tr><th>#</th>";
     for (const auto &a : g.axes) {
-        h << "<th>" << pfr::report::html_escape(a.key) << "</th>";
+        h << "<th>" << rp::html_escape(a.key) << "</th>";
     }
-    h << "<th>outcome</th><th>completion, s</th><th>peak X, mil</th><th>peak Y, mil</th><th>"
-         "peak Z, mil</th><th>command</th></tr>\n";
+    if (steps) {
+        h << "<th>outcome</th><th>ours, ms</th><th>thesis, ms</th><th>deviation, %</th>";
+    } else {
+        h << "<th>outcome</th><th>verdict</th><th>completion, s</th><th>peak X, mil</th><th>"
+             "peak Y, mil</th><th>peak Z, mil</th><th>distance peak, mil</th><th>report</th>";
+    }
+    h << "<th>command</th></tr>\n";
     for (const auto &r : rows) {
         h << "<tr><td>" << r.index << "</td>";
         for (const auto &v : g.values_of(r.index)) {
-            h << "<td>" << pfr::report::html_escape(v) << "</td>";
+            h << "<td>" << rp::html_escape(v) << "</td>";
         }
-        char t[32];
-        std::snprintf(t, sizeof t, "%.4f", r.completion_time_s);
-        h << "<td>" << pfr::report::html_escape(r.outcome) << "</td><td>" << t << "</td><td>"
-          << mil(r.peak_path_error_in[0]) << "</td><td>" << mil(r.peak_path_error_in[1])
-          << "</td><td>" << mil(r.peak_path_error_in[2]) << "</td><td class=\"l\">"
-          << pfr::report::html_escape(shell_words(g.args_of(r.index))) << "</td></tr>\n";
+        h << "<td" << (r.outcome == "done" ? "" : " class=\"fail\"") << ">"
+          << rp::html_escape(r.outcome) << "</td>";
+        if (steps) {
+            h << "<td>" << fixed(r.completion_time_s * 1e3, "%.2f") << "</td><td>"
+              << fixed(r.thesis_s * 1e3, "%.2f") << "</td><td>"
+              << fixed(100.0 * (r.completion_time_s - r.thesis_s) / r.thesis_s, "%+.1f") << "</td>";
+        } else {
+            h << "<td" << (r.verdict == "pass" ? "" : " class=\"fail\"") << ">"
+              << rp::html_escape(r.verdict.empty() ? "-" : r.verdict) << "</td><td>"
+              << fixed(r.completion_time_s, "%.4f") << "</td>";
+            for (std::size_t a = 0; a < 3; a++) {
+                h << "<td>" << fixed(r.peak_path_error_in[a] * 1e3, "%.3f") << "</td>";
+            }
+            h << "<td>" << fixed(r.peak_path_distance_in * 1e3, "%.3f") << "</td><td>";
+            if (!r.report.empty()) {
+                h << "<a href=\"" << rp::html_escape(r.report) << "\">report</a>";
+            } else {
+                h << "-";
+            }
+            h << "</td>";
+        }
+        h << "<td class=\"l\">" << rp::html_escape(shell_words(g.command_of(r.index)))
+          << "</td></tr>\n";
     }
     h << "</table></body></html>\n";
     write_text(dir + "/index.html", h.str());
@@ -158,62 +197,36 @@ struct PlotSeries {
     std::vector<double> x, y_mil;
     pfr::report::Style style;
 };
+// `ylabel` empty: the peak path error, drawn as log10(mil); else y as given, linear.
 void plot_log_errors(const std::string &file, const std::string &title, const std::string &xlabel,
                      const std::vector<PlotSeries> &series, double hline_mil,
-                     const std::string &hline_label) {
+                     const std::string &hline_label, const std::string &ylabel = "") {
     namespace rp = pfr::report;
+    const bool log_y = ylabel.empty();
     rp::Figure fig;
     fig.set_title(title);
     auto &ax = fig.add_axes();
     ax.set_xlabel(xlabel);
-    ax.set_ylabel("peak path error at advances, log10(mil)");
+    ax.set_ylabel(log_y ? "peak path error at advances, log10(mil)" : ylabel);
     ax.set_grid(true);
     for (const auto &s : series) {
         std::vector<double> x, y;
         for (std::size_t i = 0; i < s.x.size(); i++) {
-            if (s.y_mil[i] > 0 && std::isfinite(s.y_mil[i])) {
+            if (std::isfinite(s.y_mil[i]) && (!log_y || s.y_mil[i] > 0)) {
                 x.push_back(s.x[i]);
-                y.push_back(std::log10(s.y_mil[i]));
+                y.push_back(log_y ? std::log10(s.y_mil[i]) : s.y_mil[i]);
             }
         }
         ax.plot(x, y, s.style, s.label);
     }
     if (hline_mil > 0) {
-        ax.hline(std::log10(hline_mil), {rp::kMuted, true, 2.0, rp::Dash::dashed}, hline_label);
+        ax.hline(log_y ? std::log10(hline_mil) : hline_mil,
+                 {rp::kMuted, true, 2.0, rp::Dash::dashed}, hline_label);
     }
     ax.set_legend(rp::LegendLoc::best);
     const auto png = pfr::report::encode_png(fig.render(), pfr::report::Options{}.png_compression);
     pfr::report::write_file_atomic(file, png.data(), png.size()); // whole or absent, as a run's
     write_text(file.substr(0, file.size() - 4) + ".csv", fig.csv());
-}
-
-// Runs the grid (or this process's shard of it) and writes the outputs; returns the rows.
-struct Ran {
-    std::vector<SweepRow> rows;
-    nlohmann::json json;
-    bool sharded = false;
-};
-Ran run_and_write(const SweepGrid &g, const Common &c, const std::string &what) {
-    std::pair<std::size_t, std::size_t> shard;
-    try {
-        shard = pfr::run::parse_shard(c.shard);
-        pfr::run::check_grid(g);
-        pfr::run::prepare_output_dir(c.out);
-    } catch (const std::invalid_argument &e) {
-        throw BadInput(e.what());
-    }
-    pfr::run::SweepProgress progress("pfr sweep " + what, c.quiet);
-    Ran r;
-    r.rows = pfr::run::run_grid(g, c.jobs, shard.first, shard.second,
-                                [&](std::size_t d, std::size_t n) { progress(d, n); });
-    r.json = pfr::run::sweep_json(g, r.rows, shard.first, shard.second);
-    r.sharded = shard.second != 1;
-    write_text(c.out + "/sweep.json", r.json.dump(2) + "\n");
-    write_text(c.out + "/sweep.csv", pfr::run::sweep_csv(g, r.rows));
-    if (c.json) {
-        std::cout << r.json.dump(2) << "\n";
-    }
-    return r;
 }
 
 // ---- interval: Figures 6.6-6.8 (circle), 6.14-6.18 (helices) --------------------------------
@@ -222,19 +235,25 @@ const std::vector<std::string> kThesisIntervals = {"0.020", "0.015", "0.010", "0
                                                    "0.007", "0.006", "0.005", "0.004",
                                                    "0.003", "0.002", "0.001"};
 
+std::size_t axis_at(const SweepGrid &g, const std::string &key) {
+    for (std::size_t i = 0; i < g.axes.size(); i++) {
+        if (g.axes[i].key == key) {
+            return i;
+        }
+    }
+    throw BadInput("sweep.json: a " + g.kind + " grid without the axis " + key);
+}
+
 // The interval study's table, figure and page from its grid and rows.
-void interval_outputs(const SweepGrid &g, const std::vector<SweepRow> &rows, const Common &c,
+void interval_outputs(const SweepGrid &g, const std::vector<SweepRow> &rows, const std::string &out,
                       bool print) {
     namespace rp = pfr::report;
-    const auto ie = std::find_if(g.axes.begin(), g.axes.end(),
-                                 [](const SweepAxis &a) { return a.key == "excitation"; });
-    const auto ii = std::find_if(g.axes.begin(), g.axes.end(),
-                                 [](const SweepAxis &a) { return a.key == "interval"; });
-    const std::size_t ke = static_cast<std::size_t>(ie - g.axes.begin());
-    const std::size_t ki = static_cast<std::size_t>(ii - g.axes.begin());
+    const std::size_t ke = axis_at(g, "excitation");
+    const std::size_t ki = axis_at(g, "interval");
     if (print) {
-        std::printf("%-5s %9s %6s %12s %11s %6s %9s %9s %9s  %s\n", "exc", "interval", "points",
-                    "completion_s", "points*T_s", "ratio", "X_mil", "Y_mil", "Z_mil", "outcome");
+        std::printf("%-5s %9s %6s %12s %11s %6s %9s %9s %9s %9s %-7s %s\n", "exc", "interval",
+                    "points", "completion_s", "points*T_s", "ratio", "X_mil", "Y_mil", "Z_mil",
+                    "dist_mil", "verdict", "outcome");
     }
     std::map<std::string, std::array<PlotSeries, 3>> by_exc;
     for (const auto &r : rows) {
@@ -242,11 +261,12 @@ void interval_outputs(const SweepGrid &g, const std::vector<SweepRow> &rows, con
         const double t = std::stod(v[ki]);
         const double law = static_cast<double>(r.points) * t;
         if (print) {
-            std::printf("%-5s %9s %6zu %12.4f %11.4f %6.3f %9.3f %9.3f %9.3f  %s\n", v[ke].c_str(),
-                        v[ki].c_str(), r.points, r.completion_time_s, law,
+            std::printf("%-5s %9s %6zu %12.4f %11.4f %6.3f %9.3f %9.3f %9.3f %9.3f %-7s %s\n",
+                        v[ke].c_str(), v[ki].c_str(), r.points, r.completion_time_s, law,
                         r.completion_time_s > 0 ? r.completion_time_s / law : 0.0,
                         r.peak_path_error_in[0] * 1e3, r.peak_path_error_in[1] * 1e3,
-                        r.peak_path_error_in[2] * 1e3, r.outcome.c_str());
+                        r.peak_path_error_in[2] * 1e3, r.peak_path_distance_in * 1e3,
+                        r.verdict.c_str(), r.outcome.c_str());
         }
         auto &ser = by_exc[v[ke]];
         for (std::size_t a = 0; a < 3; a++) {
@@ -266,10 +286,188 @@ void interval_outputs(const SweepGrid &g, const std::vector<SweepRow> &rows, con
         }
     }
     const std::string path = g.base.empty() ? "?" : g.base[0];
-    plot_log_errors(c.out + "/interval.png",
+    plot_log_errors(out + "/interval.png",
                     path + ", velocity method: peak error vs interval (cf. Fig. 6.8)",
                     "input interval T, ms", all, 1.0, "1 mil (the thesis' accuracy)");
-    write_index(c.out, "pfr sweep interval: " + path, g, rows, {"interval.png"});
+    write_index(out, "pfr sweep interval: " + path, g, rows, {"interval.png"});
+}
+
+// ---- valmin: Section VI.E -------------------------------------------------------------------
+
+void valmin_outputs(const SweepGrid &g, const std::vector<SweepRow> &rows, const std::string &out,
+                    bool print) {
+    namespace rp = pfr::report;
+    const std::size_t kp = axis_at(g, "path");
+    const std::size_t kv = axis_at(g, "valmin");
+    if (print) {
+        std::printf("%-10s %9s %6s %9s %9s %9s %9s %9s %-7s %s\n", "path", "valmin", "points",
+                    "X_mil", "Y_mil", "Z_mil", "dist_mil", "time_s", "verdict", "outcome");
+    }
+    std::map<std::string, std::array<PlotSeries, 3>> by_path;
+    for (const auto &row : rows) {
+        const auto v = g.values_of(row.index);
+        if (print) {
+            std::printf("%-10s %9s %6zu %9.3f %9.3f %9.3f %9.3f %9.4f %-7s %s\n", v[kp].c_str(),
+                        v[kv].c_str(), row.points, row.peak_path_error_in[0] * 1e3,
+                        row.peak_path_error_in[1] * 1e3, row.peak_path_error_in[2] * 1e3,
+                        row.peak_path_distance_in * 1e3, row.completion_time_s, row.verdict.c_str(),
+                        row.outcome == "done" ? "done" : ("FAILED: " + row.outcome).c_str());
+        }
+        if (row.outcome != "done") {
+            continue; // not drawn: it did not finish (the table says so)
+        }
+        auto &ser = by_path[v[kp]];
+        for (std::size_t a = 0; a < 3; a++) {
+            ser[a].x.push_back(std::stod(v[kv]) * 1e3);
+            ser[a].y_mil.push_back(row.peak_path_error_in[a] * 1e3);
+        }
+    }
+    std::vector<PlotSeries> all;
+    std::size_t pi = 0;
+    const rp::Marker marks[] = {rp::Marker::circle, rp::Marker::square, rp::Marker::triangle,
+                                rp::Marker::diamond};
+    for (auto &[p, ser] : by_path) {
+        for (std::size_t a = 0; a < 3; a++) {
+            ser[a].label = std::string(1, static_cast<char>('X' + a)) + " " + p;
+            ser[a].style.color = rp::axis_color(a);
+            ser[a].style.dash = pi % 2 ? rp::Dash::dashed : rp::Dash::solid;
+            ser[a].style.marker = marks[pi % 4];
+            all.push_back(ser[a]);
+        }
+        pi++;
+    }
+    PlotSeries half;
+    half.label = "VALMIN / 2";
+    half.style = {rp::okabe_ito::black, true, 2.5, rp::Dash::dotted};
+    for (const auto &v : g.axes[kv].values) {
+        half.x.push_back(std::stod(v) * 1e3);
+        half.y_mil.push_back(std::stod(v) * 1e3 / 2.0);
+    }
+    all.push_back(half);
+    std::string points = "all points";
+    for (std::size_t i = 0; i + 1 < g.base.size(); i++) {
+        if (g.base[i] == "--points") {
+            points = g.base[i + 1] + " points";
+        }
+    }
+    plot_log_errors(out + "/valmin.png",
+                    "Position method, " + points + ": peak error vs VALMIN (Section VI.E)",
+                    "VALMIN, mrad (= mil on the cartesian robot)", all, 0.0, "");
+    write_index(out, "pfr sweep valmin", g, rows, {"valmin.png"});
+}
+
+// ---- steps: Table 4.2 -----------------------------------------------------------------------
+
+void steps_outputs(const SweepGrid &g, const std::vector<SweepRow> &rows, const std::string &out,
+                   bool print) {
+    namespace rp = pfr::report;
+    if (print) {
+        std::printf("%-9s %6s %4s %9s %9s %8s\n", "program", "size", "axis", "ours_ms", "thesis_ms",
+                    "dev_%");
+    }
+    std::vector<double> dev1;
+    std::map<std::string, std::array<PlotSeries, 6>> by_prog; // ours x, y, z, thesis x, y, z
+    for (const auto &r : rows) {
+        const auto v = g.values_of(r.index);
+        const auto colon = v[0].find(':');
+        const std::string program = v[0].substr(0, colon);
+        const double size = std::stod(v[0].substr(colon + 1));
+        const double dev = 100.0 * (r.completion_time_s - r.thesis_s) / r.thesis_s;
+        if (print) {
+            std::printf("%-9s %6.3f %4s %9.2f %9.2f %+8.1f%s\n", program.c_str(), size,
+                        v[1].c_str(), r.completion_time_s * 1e3, r.thesis_s * 1e3, dev,
+                        r.outcome == "done" ? "" : ("  " + r.outcome).c_str());
+        }
+        if (program == "ROBSIM1" && std::isfinite(dev)) {
+            dev1.push_back(std::fabs(dev));
+        }
+        const std::size_t a = static_cast<std::size_t>(v[1][0] - 'x');
+        auto &ser = by_prog[program];
+        ser[a].x.push_back(std::fabs(size));
+        ser[a].y_mil.push_back(r.completion_time_s > 0 ? r.completion_time_s * 1e3 : NAN);
+        ser[3 + a].x.push_back(std::fabs(size));
+        ser[3 + a].y_mil.push_back(r.thesis_s * 1e3);
+    }
+    std::sort(dev1.begin(), dev1.end());
+    if (print && !dev1.empty()) {
+        const double med = (dev1[(dev1.size() - 1) / 2] + dev1[dev1.size() / 2]) / 2.0;
+        std::printf("ROBSIM1: median |deviation| %.1f %%, largest %.1f %% (%zu values)\n", med,
+                    dev1.back(), dev1.size());
+    }
+    // The figure: ROBSIM1, the thesis' main program (DELT 50 us), ours as lines and the thesis'
+    // as open markers, per axis.
+    std::vector<PlotSeries> all;
+    const auto it = by_prog.find("ROBSIM1");
+    if (it != by_prog.end()) {
+        for (std::size_t a = 0; a < 3; a++) {
+            auto ours = it->second[a];
+            ours.label = std::string(1, static_cast<char>('X' + a)) + " ours";
+            ours.style = {rp::axis_color(a), true, 3.0, rp::Dash::solid, rp::Marker::circle};
+            auto thesis = it->second[3 + a];
+            thesis.label = std::string(1, static_cast<char>('X' + a)) + " Table 4.2";
+            thesis.style = {rp::axis_color(a), false, 2.0, rp::Dash::solid, rp::Marker::square};
+            thesis.style.marker_size = 16.0;
+            thesis.style.marker_filled = false;
+            all.push_back(ours);
+            all.push_back(thesis);
+        }
+    }
+    std::vector<std::string> pngs;
+    if (!all.empty()) {
+        plot_log_errors(out + "/steps.png",
+                        "Table 4.2, ROBSIM1 (tick 50 us, resync 250 us): step completion time",
+                        "step size, in", all, 0.0, "", "completion time (|E| < VALMIN), ms");
+        pngs.push_back("steps.png");
+    }
+    write_index(out, "pfr sweep steps: Table 4.2", g, rows, pngs);
+}
+
+// A sweep's outputs beside sweep.json / .csv, by kind (also what merge writes).
+void kind_outputs(const SweepGrid &g, const std::vector<SweepRow> &rows, const std::string &out,
+                  bool print) {
+    if (g.kind == "interval") {
+        interval_outputs(g, rows, out, print);
+    } else if (g.kind == "valmin") {
+        valmin_outputs(g, rows, out, print);
+    } else if (g.kind == "steps") {
+        steps_outputs(g, rows, out, print);
+    } else {
+        write_index(out, "pfr sweep " + g.kind + ": " + (g.base.empty() ? "" : g.base[0]), g, rows,
+                    {});
+        if (print) {
+            std::fputs(pfr::run::sweep_csv(g, rows).c_str(), stdout);
+        }
+    }
+}
+
+// Runs the grid (or this process's shard of it) and writes the outputs.
+void run_and_write(SweepGrid g, const Common &c, const std::string &what) {
+    std::pair<std::size_t, std::size_t> shard;
+    g.tolerance_mil = c.tolerance_mil;
+    try {
+        shard = pfr::run::parse_shard(c.shard);
+        pfr::run::check_grid(g);
+        pfr::run::prepare_output_dir(c.out);
+    } catch (const std::invalid_argument &e) {
+        throw BadInput(e.what());
+    }
+    pfr::run::SweepProgress progress("pfr sweep " + what, c.quiet);
+    const auto rows = pfr::run::run_grid(
+        g, c.jobs, shard.first, shard.second, [&](std::size_t d, std::size_t n) { progress(d, n); },
+        c.run_reports ? c.out : std::string());
+    const auto json = pfr::run::sweep_json(g, rows, shard.first, shard.second);
+    write_text(c.out + "/sweep.json", json.dump(2) + "\n");
+    write_text(c.out + "/sweep.csv", pfr::run::sweep_csv(g, rows));
+    if (c.json) {
+        std::cout << json.dump(2) << "\n";
+    }
+    if (shard.second == 1) {
+        kind_outputs(g, rows, c.out, !c.json);
+    } else if (!c.json) {
+        std::printf("pfr sweep %s: shard %s, %zu runs -> %s (merge the shards with `pfr sweep "
+                    "merge`)\n",
+                    what.c_str(), c.shard.c_str(), rows.size(), c.out.c_str());
+    }
 }
 
 const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
@@ -278,45 +476,17 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
     sub->require_subcommand(1);
 
     // steps: Table 4.2 (unchanged numbers).
-    auto json = std::make_shared<bool>(false);
-    auto threads = std::make_shared<unsigned>(0);
-    auto *steps = sub->add_subcommand(
-        "steps", "The whole Table 4.2 grid (ROBSIM1/2/3/2N step sizes on X, Y, Z) beside the "
-                 "thesis' times");
-    steps->add_flag("--json", *json,
-                    "print a JSON list of {program, axis, size, time_s, thesis_s}");
-    steps->add_option("--threads,--jobs", *threads, "worker threads (0 = one per core)");
-    auto run_steps = [json, threads] {
-        const auto rows = pfr::run::sweep_table_4_2(*threads, true);
-        if (*json) {
-            nlohmann::json out = nlohmann::json::array();
-            for (const auto &e : rows) {
-                out.push_back({{"program", e.program},
-                               {"axis", axis_name(e.axis)},
-                               {"size", e.size_in},
-                               {"time_s", e.time_s},
-                               {"thesis_s", e.thesis_s}});
-            }
-            std::cout << out.dump(2) << "\n";
-            return;
-        }
-        std::printf("%-9s %6s %4s %9s %9s %8s\n", "program", "size", "axis", "ours_ms", "thesis_ms",
-                    "dev_%");
-        std::vector<double> dev1;
-        for (const auto &e : rows) {
-            std::printf("%-9s %6.3f %4s %9.2f %9.2f %+8.1f\n", e.program.c_str(), e.size_in,
-                        axis_name(e.axis), e.time_s * 1e3, e.thesis_s * 1e3, e.deviation_pct());
-            if (e.program == "ROBSIM1") {
-                dev1.push_back(std::fabs(e.deviation_pct()));
-            }
-        }
-        std::sort(dev1.begin(), dev1.end());
-        if (!dev1.empty()) {
-            const double med = (dev1[(dev1.size() - 1) / 2] + dev1[dev1.size() / 2]) / 2.0;
-            std::printf("ROBSIM1: median |deviation| %.1f %%, largest %.1f %% (%zu values)\n", med,
-                        dev1.back(), dev1.size());
-        }
+    struct StepsArgs {
+        Common c;
+        std::string programs;
     };
+    auto sa = std::make_shared<StepsArgs>();
+    auto *steps = sub->add_subcommand(
+        "steps", "Table 4.2: single-axis steps (ROBSIM1/2/3/2N sizes on X, Y, Z) beside the "
+                 "thesis' times");
+    steps->add_option("--program", sa->programs,
+                      "comma-separated: ROBSIM1, ROBSIM2, ROBSIM3, ROBSIM2N (default: all)");
+    add_common(steps, sa->c, "out/sweep-steps", false);
 
     // interval.
     struct IntervalArgs {
@@ -348,6 +518,7 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
         std::string paths = "circle,helix-1";
         std::string valmins = "0.0005,0.001,0.002,0.005,0.01,0.02";
         std::string excitation = "step";
+        std::size_t points = 50;
     };
     auto va = std::make_shared<ValminArgs>();
     auto *valmin = sub->add_subcommand(
@@ -358,6 +529,11 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
         ->capture_default_str();
     valmin->add_option("--excitation", va->excitation, "step or ramp")
         ->check(CLI::IsMember({"step", "ramp"}))
+        ->capture_default_str();
+    valmin
+        ->add_option("--points", va->points,
+                     "waypoints per path, evenly spaced along its table (Section VI.E: \"only 50 "
+                     "position steps were utilized\"); 0: all of them")
         ->capture_default_str();
     add_common(valmin, va->c, "out/sweep-valmin");
 
@@ -422,13 +598,21 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
     auto mout = std::make_shared<std::string>("out/sweep");
     auto *merge = sub->add_subcommand(
         "merge", "Combine the --shard K/N directories of one grid into the outputs of the "
-                 "unsharded sweep (the same sweep.json, byte for byte)");
+                 "unsharded sweep (the same sweep.json, byte for byte; each shard's runs/ too)");
     merge->add_option("DIR", *dirs, "shard output directories")->required();
     merge->add_option("--out", *mout, "output directory")->capture_default_str();
 
     return [=]() -> int {
         if (steps->parsed()) {
-            run_steps();
+            SweepGrid g;
+            try {
+                g = pfr::run::steps_grid(sa->programs.empty()
+                                             ? std::vector<std::string>{}
+                                             : split_list(sa->programs, "--program"));
+            } catch (const std::invalid_argument &e) {
+                throw BadInput(e.what());
+            }
+            run_and_write(g, sa->c, "steps");
             return pfr::cli::kOk;
         }
         if (interval->parsed()) {
@@ -443,10 +627,7 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
                 ia->intervals.empty() ? kThesisIntervals : split_list(ia->intervals, "--intervals");
             (void)numbers(ivs, "--intervals");
             g.axes = {{"excitation", excs}, {"interval", ivs}};
-            const auto r = run_and_write(g, ia->c, "interval");
-            if (!r.sharded) {
-                interval_outputs(g, r.rows, ia->c, !ia->c.json);
-            }
+            run_and_write(g, ia->c, "interval");
             return pfr::cli::kOk;
         }
         if (valmin->parsed()) {
@@ -454,150 +635,70 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
             g.kind = "valmin";
             g.base = {"?",        "--robot",      va->c.robot,   "--method",
                       "position", "--excitation", va->excitation};
+            if (va->points != 0) {
+                g.base.insert(g.base.end(), {"--points", std::to_string(va->points)});
+            }
             const auto vs = split_list(va->valmins, "--valmins");
             (void)numbers(vs, "--valmins");
             g.axes = {{"path", split_list(va->paths, "--path")}, {"valmin", vs}};
             g.base[0] = g.axes[0].values[0];
-            const auto r = run_and_write(g, va->c, "valmin");
-            if (!r.sharded) {
-                namespace rp = pfr::report;
-                if (!va->c.json) {
-                    std::printf("%-10s %9s %9s %9s %9s %9s  %s\n", "path", "valmin", "X_mil",
-                                "Y_mil", "Z_mil", "time_s", "outcome");
-                }
-                std::map<std::string, std::array<PlotSeries, 3>> by_path;
-                for (const auto &row : r.rows) {
-                    const auto v = g.values_of(row.index);
-                    if (!va->c.json) {
-                        std::printf(
-                            "%-10s %9s %9.3f %9.3f %9.3f %9.4f  %s\n", v[0].c_str(), v[1].c_str(),
-                            row.peak_path_error_in[0] * 1e3, row.peak_path_error_in[1] * 1e3,
-                            row.peak_path_error_in[2] * 1e3, row.completion_time_s,
-                            row.outcome == "done" ? "done" : ("FAILED: " + row.outcome).c_str());
-                    }
-                    if (row.outcome != "done") {
-                        continue; // not drawn: it did not finish (the table says so)
-                    }
-                    auto &ser = by_path[v[0]];
-                    for (std::size_t a = 0; a < 3; a++) {
-                        ser[a].x.push_back(std::stod(v[1]) * 1e3);
-                        ser[a].y_mil.push_back(row.peak_path_error_in[a] * 1e3);
-                    }
-                }
-                std::vector<PlotSeries> all;
-                std::size_t pi = 0;
-                const rp::Marker marks[] = {rp::Marker::circle, rp::Marker::square,
-                                            rp::Marker::triangle, rp::Marker::diamond};
-                for (auto &[p, ser] : by_path) {
-                    for (std::size_t a = 0; a < 3; a++) {
-                        ser[a].label = std::string(1, static_cast<char>('X' + a)) + " " + p;
-                        ser[a].style.color = rp::axis_color(a);
-                        ser[a].style.dash = pi % 2 ? rp::Dash::dashed : rp::Dash::solid;
-                        ser[a].style.marker = marks[pi % 4];
-                        all.push_back(ser[a]);
-                    }
-                    pi++;
-                }
-                PlotSeries half;
-                half.label = "VALMIN / 2";
-                half.style = {rp::okabe_ito::black, true, 2.5, rp::Dash::dotted};
-                for (const auto &v : numbers(vs, "--valmins")) {
-                    half.x.push_back(v * 1e3);
-                    half.y_mil.push_back(v * 1e3 / 2.0);
-                }
-                all.push_back(half);
-                plot_log_errors(va->c.out + "/valmin.png",
-                                "Position method: peak error vs VALMIN (Section VI.E)",
-                                "VALMIN, mrad (= mil on the cartesian robot)", all, 0.0, "");
-                write_index(va->c.out, "pfr sweep valmin", g, r.rows, {"valmin.png"});
-            }
+            run_and_write(g, va->c, "valmin");
             return pfr::cli::kOk;
         }
         if (vmii->parsed()) {
-            if (!(ma->lo > 0 && ma->lo < ma->hi)) {
-                throw BadInput("--lo, --hi: want 0 < lo < hi");
-            }
             if (ma->c.shard != "1/1") {
                 throw BadInput("--shard: a bisection is sequential; shard a grid instead");
             }
             try {
+                pfr::run::check_tolerance_mil(ma->c.tolerance_mil);
                 pfr::run::prepare_output_dir(ma->c.out);
             } catch (const std::invalid_argument &e) {
                 throw BadInput(e.what());
             }
-            // Every run tried, in order, as one grid of the intervals tried.
-            std::vector<std::string> tried;
-            std::vector<SweepRow> rows;
             std::vector<std::string> base = {ma->path,   "--robot",      ma->c.robot,   "--method",
                                              "velocity", "--excitation", ma->excitation};
             if (!std::isnan(ma->tv_frac)) {
                 base.insert(base.end(), {"--tv-frac", pfr::run::num17(ma->tv_frac)});
             }
-            auto ok_at = [&](double t) {
-                char b[32];
-                std::snprintf(b, sizeof b, "%.10g", t); // exact for the bisection's dyadic steps
-                SweepGrid one;
-                one.kind = "vmii";
-                one.base = base;
-                one.axes = {{"interval", {b}}};
-                try {
-                    pfr::run::check_grid(one);
-                } catch (const std::invalid_argument &e) {
-                    throw BadInput(e.what());
-                }
-                auto r = pfr::run::run_grid(one, 1);
-                r[0].index = rows.size();
-                tried.push_back(b);
-                rows.push_back(r[0]);
-                const double peak = *std::max_element(r[0].peak_path_error_in.begin(),
-                                                      r[0].peak_path_error_in.end());
-                const bool ok = r[0].outcome == "done" && r[0].in_order && peak < ma->error_in;
-                if (!ma->c.quiet) {
-                    std::fprintf(stderr, "pfr sweep vmii: T = %s s: peak %.3f mil, %s\n", b,
-                                 peak * 1e3, ok ? "under the bound" : "over");
-                }
-                return ok;
-            };
-            // The error grows as the interval shrinks (the arm falls behind the points): find
-            // the shortest interval that stays under the bound, assuming that monotony between
-            // --lo and --hi (the runs tried are all in the output, so a violation is visible).
-            double lo = ma->lo, hi = ma->hi;
-            double found = -1.0;
-            if (!ok_at(hi)) {
-                found = -1.0; // even the slowest interval is over the bound
-            } else if (ok_at(lo)) {
-                found = lo;
-            } else {
-                while (hi - lo > ma->resolution) {
-                    const double mid = 0.5 * (lo + hi);
-                    (ok_at(mid) ? hi : lo) = mid;
-                }
-                found = hi;
+            pfr::run::VmiiResult v;
+            try {
+                v = pfr::run::find_vmii(
+                    base, ma->error_in, ma->lo, ma->hi, ma->resolution,
+                    [&](const std::string &t, const SweepRow &row) {
+                        if (ma->c.quiet) {
+                            return;
+                        }
+                        const double peak = *std::max_element(row.peak_path_error_in.begin(),
+                                                              row.peak_path_error_in.end());
+                        std::fprintf(stderr, "pfr sweep vmii: T = %s s: peak %.3f mil, %s\n",
+                                     t.c_str(), peak * 1e3,
+                                     row.outcome == "done" && peak < ma->error_in
+                                         ? "under the bound"
+                                         : "over");
+                    },
+                    ma->c.tolerance_mil);
+            } catch (const std::invalid_argument &e) {
+                throw BadInput(e.what());
             }
-            SweepGrid g;
-            g.kind = "vmii";
-            g.base = base;
-            g.axes = {{"interval", tried}};
-            // Rows by index of the runs tried (the grid's order is the bisection's).
-            auto j = pfr::run::sweep_json(g, rows);
+            auto j = pfr::run::sweep_json(v.grid, v.rows);
             j["vmii"] = {{"error_bound_in", ma->error_in},
-                         {"interval_s", found},
-                         {"bracket_s", {lo, hi}},
-                         {"runs", rows.size()}};
+                         {"interval_s", v.interval_s},
+                         {"bracket_s", {v.lo, v.hi}},
+                         {"runs", v.rows.size()}};
             write_text(ma->c.out + "/sweep.json", j.dump(2) + "\n");
-            write_text(ma->c.out + "/sweep.csv", pfr::run::sweep_csv(g, rows));
-            write_index(ma->c.out, "pfr sweep vmii: " + ma->path, g, rows, {});
+            write_text(ma->c.out + "/sweep.csv", pfr::run::sweep_csv(v.grid, v.rows));
+            write_index(ma->c.out, "pfr sweep vmii: " + ma->path, v.grid, v.rows, {});
             if (ma->c.json) {
                 std::cout << j.dump(2) << "\n";
-            } else if (found > 0) {
+            } else if (v.interval_s > 0) {
                 std::printf("VMII of %s (%s): %.4f s, the shortest input interval that keeps the "
                             "peak path error under %.3f mil (bracket %.4f..%.4f s, %zu runs)\n",
-                            ma->path.c_str(), ma->excitation.c_str(), found, ma->error_in * 1e3, lo,
-                            hi, rows.size());
+                            ma->path.c_str(), ma->excitation.c_str(), v.interval_s,
+                            ma->error_in * 1e3, v.lo, v.hi, v.rows.size());
             } else {
                 std::printf("VMII of %s (%s): none: even %.4f s exceeds %.3f mil (%zu runs)\n",
                             ma->path.c_str(), ma->excitation.c_str(), ma->hi, ma->error_in * 1e3,
-                            rows.size());
+                            v.rows.size());
             }
             return pfr::cli::kOk;
         }
@@ -622,13 +723,7 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
             }
             g.runs_per_point = ga->runs_per_point;
             g.seed_from = ga->seed_from;
-            const auto r = run_and_write(g, ga->c, "grid");
-            if (!r.sharded) {
-                write_index(ga->c.out, "pfr sweep grid: " + ga->path, g, r.rows, {});
-                if (!ga->c.json) {
-                    std::fputs(pfr::run::sweep_csv(g, r.rows).c_str(), stdout);
-                }
-            }
+            run_and_write(g, ga->c, "grid");
             return pfr::cli::kOk;
         }
         if (merge->parsed()) {
@@ -644,23 +739,34 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
                 names.push_back(f);
             }
             nlohmann::json j;
+            SweepGrid g;
+            std::vector<SweepRow> rows;
             try {
                 j = pfr::run::merge_sweeps(shards, names);
+                g = SweepGrid::from_json(j.at("grid"));
+                rows = pfr::run::rows_from_json(j);
                 pfr::run::prepare_output_dir(*mout);
             } catch (const std::invalid_argument &e) {
                 throw BadInput(e.what());
             }
-            const SweepGrid g = SweepGrid::from_json(j.at("grid"));
-            const auto rows = pfr::run::rows_from_json(j);
+            // The shards' own run reports (--run-reports), under the same names.
+            namespace fs = std::filesystem;
+            for (const auto &d : *dirs) {
+                std::error_code ec;
+                if (fs::is_directory(d + "/runs") &&
+                    fs::weakly_canonical(d) != fs::weakly_canonical(*mout)) {
+                    fs::copy(d + "/runs", *mout + "/runs",
+                             fs::copy_options::recursive | fs::copy_options::overwrite_existing,
+                             ec);
+                    if (ec) {
+                        throw std::runtime_error("pfr sweep merge: cannot copy " + d +
+                                                 "/runs: " + ec.message());
+                    }
+                }
+            }
             write_text(*mout + "/sweep.json", j.dump(2) + "\n");
             write_text(*mout + "/sweep.csv", pfr::run::sweep_csv(g, rows));
-            Common c;
-            c.out = *mout;
-            if (g.kind == "interval") {
-                interval_outputs(g, rows, c, false);
-            } else {
-                write_index(*mout, "pfr sweep " + g.kind, g, rows, {});
-            }
+            kind_outputs(g, rows, *mout, false);
             std::printf("pfr sweep merge: %zu shards, %zu runs -> %s\n", shards.size(), rows.size(),
                         mout->c_str());
             return pfr::cli::kOk;

@@ -88,6 +88,11 @@ void add_run_options(CLI::App *app, RunArgs &a) {
                     "cartesian 0.008)")
         ->check(kFinite)
         ->capture_default_str();
+    app->add_option("--points", a.points,
+                    "use N of the path's waypoints, evenly spaced along its table, the last kept "
+                    "(0: all; Section VI.E's position-accuracy study used 50)")
+        ->check(CLI::Range(std::size_t{0}, std::size_t{1000000}))
+        ->capture_default_str();
     app->add_option("--excitation", a.excitation, "step, or ramp over --tv")
         ->check(CLI::IsMember({"step", "ramp"}))
         ->capture_default_str();
@@ -312,6 +317,26 @@ std::string num17(double v) {
     return b;
 }
 
+std::vector<Vec3> subsample_waypoints(const std::vector<Vec3> &w, std::size_t n,
+                                      const std::string &file) {
+    if (n == 0 || n == w.size()) {
+        return w;
+    }
+    if (n > w.size()) {
+        throw std::invalid_argument("--points " + std::to_string(n) + ": " + file + " has only " +
+                                    std::to_string(w.size()) + " waypoints");
+    }
+    // Point k (1..n) is waypoint ceil(k * M / n) - 1: evenly spaced, strictly increasing (n <= M),
+    // and k = n is the last.
+    std::vector<Vec3> out;
+    out.reserve(n);
+    const std::size_t m = w.size();
+    for (std::size_t k = 1; k <= n; k++) {
+        out.push_back(w[(k * m + n - 1) / n - 1]);
+    }
+    return out;
+}
+
 RunSpec make_spec(const RunArgs &a) {
     RunSpec spec;
     pfr::path::Path p;
@@ -325,6 +350,7 @@ RunSpec make_spec(const RunArgs &a) {
     for (const auto &w : p.waypoints) {
         spec.waypoints_in.push_back({w[0], w[1], w[2]});
     }
+    spec.waypoints_in = subsample_waypoints(spec.waypoints_in, a.points, p.file);
     auto &o = spec.options;
     apply_robot(*rb, o);
     o.method = a.method == "velocity" ? Method::kVelocity : Method::kPosition;
@@ -425,6 +451,9 @@ std::vector<std::string> plant_node_argv(const RunArgs &a) {
     if (a.sample_divider != 0) {
         v.insert(v.end(), {"--sample-divider", std::to_string(a.sample_divider)});
     }
+    if (a.points != 0) {
+        v.insert(v.end(), {"--points", std::to_string(a.points)});
+    }
     const std::pair<const char *, std::string> opt_str[] = {
         {"--dynamics", a.dynamics}, {"--elbow", a.elbow}, {"--km-schedule", a.km_schedule}};
     for (const auto &[name, value] : opt_str) {
@@ -518,6 +547,9 @@ std::string options_json(const RunArgs &a, const RunSpec &spec) {
         fw["vsat_q16"].push_back(m.vsat[i]);
     }
     j["firmware"] = fw;
+    if (a.points != 0) {
+        j["points"] = a.points; // --points: the path was subsampled to this many waypoints
+    }
     return j.dump();
 }
 

@@ -64,8 +64,7 @@ void EventLogWriter::close() {
     }
 }
 
-namespace {
-const char *state_name(int s) {
+const char *mcu_state_name(int s) {
     switch (s) {
     case 0:
         return "idle";
@@ -78,7 +77,6 @@ const char *state_name(int s) {
     }
     return "?";
 }
-} // namespace
 
 LogContents read_log(const std::string &path) {
     struct stat st {};
@@ -221,7 +219,7 @@ LogContents read_log(const std::string &path) {
                 a.model_q = s.model_q;
                 out.trace.advances.push_back(a);
             }
-            out.final_state = state_name(c.state);
+            out.final_state = mcu_state_name(c.state);
             next_tick++;
         }
         if (ev != nullptr) {

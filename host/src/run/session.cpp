@@ -227,6 +227,8 @@ Session::Session(const RunSpec &spec, double retransmit_s)
     trace_.robot = spec_.robot ? spec_.robot->name : std::string("cartesian");
     trace_.joint_space_figures = !kin_->joints_are_tip_axes();
     trace_.path_in = spec_.waypoints_in;
+    // Where the desired path begins, as a log reader rebuilds it (the start's direct conversion).
+    trace_.start_in = arr(joints_.start_tip);
     for (size_t i = 0; i < joints_.q.size(); i++) {
         trace_.waypoints_in.push_back(arr(joints_.tip[i]));
         trace_.waypoints_q.push_back(arr(joints_.q[i]));

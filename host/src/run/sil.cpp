@@ -162,4 +162,18 @@ RunResult result_of(const Session &s, double wall_time_s) {
     return r;
 }
 
+LogContents sil_contents(const Session &s, const pfr::run_info_t &info,
+                         const std::string &final_state) {
+    LogContents out;
+    out.info = info;
+    out.trace = s.trace();
+    out.ticks = s.tick();
+    out.command_hash = s.command_hash();
+    for (const auto &a : out.trace.advances) {
+        out.done_order.push_back(a.index);
+    }
+    out.final_state = final_state;
+    return out;
+}
+
 } // namespace pfr::run

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -16,15 +17,22 @@
 #include <thread>
 
 #include "pfr/run/args.hpp"
+#include "pfr/run/finish.hpp"
 #include "pfr/run/outputs.hpp"
 #include "pfr/run/sil.hpp"
+#include "pfr/run/steps.hpp"
 
 namespace pfr::run {
 
 namespace {
 
 // The format of sweep.json; merge refuses shards of another.
-constexpr int kSweepVersion = 1;
+// 2: rows gained verdict, path distances, report; the grid its tolerance; kind steps.
+constexpr int kSweepVersion = 2;
+
+// A sweep's run summarised in memory keeps every tick up to this many (its distance to the path
+// is then the one the run's own report gives); beyond, the trace decimates evenly.
+constexpr uint64_t kSweepTraceCap = uint64_t{1} << 21;
 
 double now_s() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
@@ -59,12 +67,30 @@ RunArgs parse_run_args(const std::vector<std::string> &args) {
     return a;
 }
 
-SweepRow run_one(const SweepGrid &g, std::size_t index) {
+double number_or_nan(const nlohmann::json &v) {
+    return v.is_number() ? v.get<double>() : NAN;
+}
+
+// A row from a run's summary.json (in memory or as written): the same keys either way.
+void fill_from_summary(SweepRow &row, const nlohmann::json &sum) {
+    row.ticks = sum.at("ticks").get<uint64_t>();
+    row.points = sum.at("points").get<std::size_t>();
+    row.completion_time_s = sum.at("completion_time_s").get<double>();
+    row.peak_path_error_in = sum.at("peak_path_error_in").get<std::array<double, 3>>();
+    row.in_order = sum.at("every_waypoint_once_in_order").get<bool>();
+    row.command_hash = sum.at("command_hash").get<std::string>();
+    row.verdict = sum.at("verdict").at("result").get<std::string>();
+    row.peak_path_distance_in = number_or_nan(sum.at("peak_path_distance_in"));
+    row.rms_path_distance_in = number_or_nan(sum.at("rms_path_distance_in"));
+}
+
+SweepRow run_one(const SweepGrid &g, std::size_t index, const std::string &reports_dir) {
     SweepRow row;
     row.index = index;
     RunSpec spec;
+    RunArgs a;
     try {
-        RunArgs a = parse_run_args(g.args_of(index));
+        a = parse_run_args(g.args_of(index));
         a.run_id = 1; // SIL: no bus, and the id must not make rows differ
         spec = make_spec(a);
     } catch (const std::exception &e) {
@@ -73,22 +99,99 @@ SweepRow run_one(const SweepGrid &g, std::size_t index) {
         return row;
     }
     row.points = spec.waypoints_in.size();
-    Session s(spec);
-    const RunResult r = run_sil(s);
-    row.outcome = to_string(r.outcome);
-    row.message = r.message;
-    row.ticks = r.ticks;
-    row.command_hash = hash_hex(r.command_hash);
-    const auto &adv = s.trace().advances;
-    row.in_order = adv.size() == row.points;
-    for (std::size_t i = 0; i < adv.size(); i++) {
-        row.in_order = row.in_order && adv[i].index == i;
-        for (std::size_t j = 0; j < 3; j++) {
-            row.peak_path_error_in[j] = std::max(
-                row.peak_path_error_in[j], std::fabs(adv[i].waypoint_in[j] - adv[i].tip_in[j]));
+    RunMeta meta;
+    meta.mode = "sil";
+    meta.tolerance_mil = g.tolerance_mil;
+    nlohmann::json sum;
+    if (reports_dir.empty()) {
+        spec.options.trace_cap = std::max(spec.options.trace_cap, kSweepTraceCap);
+        Session s(spec);
+        int last_state = 0;
+        const RunResult r =
+            run_sil(s, [&last_state](const pfr::drive_command_t &c) { last_state = c.state; });
+        meta.outcome = to_string(r.outcome);
+        meta.message = r.message;
+        sum = make_summary(
+            sil_contents(s, make_run_info(a, spec, "sil"), mcu_state_name(last_state)), meta);
+    } else {
+        // What `pfr run` leaves, in the run's own directory under the sweep's.
+        const std::string rel = run_report_dir(index);
+        const std::string dir = reports_dir + "/" + rel;
+        prepare_run_dir(dir);
+        EventLogWriter log(dir + "/run.lcmlog");
+        Session s(spec);
+        log_run(s, log, a, "sil");
+        const RunResult r = run_sil(s);
+        log.close();
+        meta.outcome = to_string(r.outcome);
+        meta.message = r.message;
+        meta.wall_time_s = r.wall_time_s;
+        meta.plant_hash = r.command_hash;
+        sum = finish_run(dir, meta, true).summary;
+        row.report = rel + "/index.html";
+    }
+    row.outcome = meta.outcome;
+    row.message = meta.message;
+    fill_from_summary(row, sum);
+    return row;
+}
+
+// "PROGRAM:SIZE" of a steps grid's "step" axis.
+std::pair<std::string, double> parse_step_value(const std::string &v) {
+    const auto colon = v.find(':');
+    if (colon == std::string::npos) {
+        throw std::invalid_argument("step \"" + v + "\": want PROGRAM:SIZE");
+    }
+    std::size_t pos = 0;
+    const std::string num = v.substr(colon + 1);
+    const double size = std::stod(num, &pos);
+    if (pos != num.size()) {
+        throw std::invalid_argument("step \"" + v + "\": want PROGRAM:SIZE");
+    }
+    return {v.substr(0, colon), size};
+}
+
+// The shortest "%g" that reads back as v (5e-05, not num17's 5.0000000000000002e-05).
+std::string short_num(double v) {
+    char b[40];
+    for (int p = 6; p <= 17; p++) {
+        std::snprintf(b, sizeof b, "%.*g", p, v);
+        if (std::strtod(b, nullptr) == v) {
+            break;
         }
     }
-    row.completion_time_s = row.in_order && !adv.empty() ? adv.back().t : -1.0;
+    return b;
+}
+
+int axis_index(const std::string &a) {
+    if (a == "x" || a == "y" || a == "z") {
+        return a[0] - 'x';
+    }
+    throw std::invalid_argument("axis \"" + a + "\": want x, y or z");
+}
+
+SweepRow run_step_row(const SweepGrid &g, std::size_t index) {
+    SweepRow row;
+    row.index = index;
+    row.points = 1;
+    const auto v = g.values_of(index);
+    try {
+        const auto [program, size] = parse_step_value(v.at(0));
+        const int axis = axis_index(v.at(1));
+        for (const auto &t : table_4_2()) {
+            if (t.program == program && std::fabs(t.size_in - size) < 1e-12) {
+                row.thesis_s = t.thesis_s[axis];
+            }
+        }
+        const StepResult r = run_step(axis, size, program_options(program));
+        row.outcome = r.completed ? "done" : "timeout";
+        row.message = r.message;
+        row.completion_time_s = r.time_s;
+        row.in_order = r.completed;
+    } catch (const std::exception &e) {
+        row.outcome = "bad-input";
+        row.message = e.what();
+    }
     return row;
 }
 
@@ -149,14 +252,69 @@ std::vector<std::string> SweepGrid::args_of(std::size_t index) const {
     return args;
 }
 
+std::vector<std::string> SweepGrid::command_of(std::size_t index) const {
+    if (kind == "steps") {
+        const auto v = values_of(index);
+        std::vector<std::string> c = {"pfr", "step"};
+        try {
+            const auto [program, size] = parse_step_value(v.at(0));
+            const RunOptions o = program_options(program);
+            c.insert(c.end(),
+                     {"--axis", v.at(1), "--size", short_num(size), "--tick", short_num(o.tick_s),
+                      "--sample-divider", std::to_string(o.sample_divider)});
+        } catch (const std::exception &) {
+            c.insert(c.end(), v.begin(), v.end()); // not runnable: shown as recorded
+        }
+        return c;
+    }
+    std::vector<std::string> c = {"pfr", "run"};
+    const auto args = args_of(index);
+    c.insert(c.end(), args.begin(), args.end());
+    return c;
+}
+
+SweepGrid steps_grid(const std::vector<std::string> &programs) {
+    SweepGrid g;
+    g.kind = "steps";
+    SweepAxis step{"step", {}};
+    std::set<std::string> known, wanted(programs.begin(), programs.end());
+    for (const auto &t : table_4_2()) {
+        known.insert(t.program);
+        if (wanted.empty() || wanted.count(t.program) != 0) {
+            char b[32];
+            std::snprintf(b, sizeof b, "%.17g", t.size_in);
+            step.values.push_back(t.program + ":" + b);
+        }
+    }
+    for (const auto &p : programs) {
+        if (known.count(p) == 0) {
+            throw std::invalid_argument("--program " + p +
+                                        ": not a Table 4.2 program (ROBSIM1, ROBSIM2, ROBSIM3, "
+                                        "ROBSIM2N)");
+        }
+    }
+    g.axes = {step, {"axis", {"x", "y", "z"}}};
+    return g;
+}
+
+std::string run_report_dir(std::size_t index) {
+    char b[32];
+    std::snprintf(b, sizeof b, "runs/%04zu", index);
+    return b;
+}
+
 nlohmann::json SweepGrid::to_json() const {
     nlohmann::json ax = nlohmann::json::array();
     for (const auto &a : axes) {
         ax.push_back({{"key", a.key}, {"values", a.values}});
     }
-    return {
-        {"kind", kind},           {"base", base},  {"axes", ax}, {"runs_per_point", runs_per_point},
-        {"seed_from", seed_from}, {"runs", size()}};
+    return {{"kind", kind},
+            {"base", base},
+            {"axes", ax},
+            {"runs_per_point", runs_per_point},
+            {"seed_from", seed_from},
+            {"tolerance_mil", tolerance_mil},
+            {"runs", size()}};
 }
 
 SweepGrid SweepGrid::from_json(const nlohmann::json &j) {
@@ -170,6 +328,7 @@ SweepGrid SweepGrid::from_json(const nlohmann::json &j) {
         }
         g.runs_per_point = j.at("runs_per_point").get<int>();
         g.seed_from = j.at("seed_from").get<uint64_t>();
+        g.tolerance_mil = j.at("tolerance_mil").get<double>();
     } catch (const nlohmann::json::exception &e) {
         throw std::invalid_argument(std::string("not a sweep grid: ") + e.what());
     }
@@ -208,6 +367,16 @@ void check_grid(const SweepGrid &g) {
     if (g.runs_per_point < 1) {
         throw std::invalid_argument("--runs-per-point: must be at least 1");
     }
+    check_tolerance_mil(g.tolerance_mil);
+    if (g.kind == "steps") {
+        for (std::size_t i = 0; i < g.size(); i++) {
+            const auto v = g.values_of(i);
+            (void)parse_step_value(v.at(0));
+            (void)program_options(parse_step_value(v.at(0)).first);
+            (void)axis_index(v.at(1));
+        }
+        return;
+    }
     std::set<std::string> seen;
     for (const auto &a : g.axes) {
         if (a.key.empty() || a.key[0] == '-' || forbidden_key(a.key)) {
@@ -237,7 +406,8 @@ void check_grid(const SweepGrid &g) {
 
 std::vector<SweepRow> run_grid(const SweepGrid &g, unsigned jobs, std::size_t shard_k,
                                std::size_t shard_n,
-                               const std::function<void(std::size_t, std::size_t)> &progress) {
+                               const std::function<void(std::size_t, std::size_t)> &progress,
+                               const std::string &reports_dir) {
     std::vector<std::size_t> mine;
     for (std::size_t i = 0; i < g.size(); i++) {
         if (i % shard_n == shard_k - 1) {
@@ -254,7 +424,17 @@ std::vector<SweepRow> run_grid(const SweepGrid &g, unsigned jobs, std::size_t sh
     std::mutex mu;
     auto worker = [&] {
         for (std::size_t k = next++; k < mine.size(); k = next++) {
-            rows[k] = run_one(g, mine[k]);
+            try {
+                rows[k] =
+                    g.kind == "steps" ? run_step_row(g, mine[k]) : run_one(g, mine[k], reports_dir);
+            } catch (const std::exception &e) {
+                // Not the run's outcome but the sweep's failure to record it (e.g. its report
+                // directory): still a row, never the end of the sweep.
+                rows[k] = SweepRow{};
+                rows[k].index = mine[k];
+                rows[k].outcome = "error";
+                rows[k].message = e.what();
+            }
             const std::size_t d = ++done;
             if (progress) {
                 std::lock_guard<std::mutex> lock(mu);
@@ -281,6 +461,7 @@ nlohmann::json sweep_json(const SweepGrid &g, const std::vector<SweepRow> &rows,
     if (shard_n != 1) {
         out["shard"] = std::to_string(shard_k) + "/" + std::to_string(shard_n);
     }
+    const bool steps = g.kind == "steps";
     nlohmann::json rs = nlohmann::json::array();
     for (const auto &r : rows) {
         nlohmann::json set = nlohmann::json::object();
@@ -288,20 +469,27 @@ nlohmann::json sweep_json(const SweepGrid &g, const std::vector<SweepRow> &rows,
         for (std::size_t i = 0; i < g.axes.size(); i++) {
             set[g.axes[i].key] = v[i];
         }
-        nlohmann::json row = {
-            {"index", r.index},
-            {"set", set},
-            {"rep", g.rep_of(r.index)},
-            {"outcome", r.outcome},
-            {"ticks", r.ticks},
-            {"points", r.points},
-            {"completion_time_s", r.completion_time_s},
-            {"peak_path_error_in", r.peak_path_error_in},
-            {"every_waypoint_once_in_order", r.in_order},
-            {"command_hash", r.command_hash},
-        };
+        nlohmann::json row = {{"index", r.index}, {"set", set}, {"outcome", r.outcome}};
+        if (steps) {
+            row["time_s"] = r.completion_time_s;
+            row["thesis_s"] = r.thesis_s; // NaN: not in the table (null)
+        } else {
+            row["rep"] = g.rep_of(r.index);
+            row["verdict"] = r.verdict;
+            row["ticks"] = r.ticks;
+            row["points"] = r.points;
+            row["completion_time_s"] = r.completion_time_s;
+            row["peak_path_error_in"] = r.peak_path_error_in;
+            row["peak_path_distance_in"] = r.peak_path_distance_in; // NaN: null
+            row["rms_path_distance_in"] = r.rms_path_distance_in;
+            row["every_waypoint_once_in_order"] = r.in_order;
+            row["command_hash"] = r.command_hash;
+        }
         if (!r.message.empty()) {
             row["message"] = r.message;
+        }
+        if (!r.report.empty()) {
+            row["report"] = r.report;
         }
         rs.push_back(row);
     }
@@ -312,15 +500,28 @@ nlohmann::json sweep_json(const SweepGrid &g, const std::vector<SweepRow> &rows,
 std::vector<SweepRow> rows_from_json(const nlohmann::json &j) {
     std::vector<SweepRow> rows;
     try {
+        const bool steps = j.at("grid").at("kind") == "steps";
         for (const auto &x : j.at("rows")) {
             SweepRow r;
             r.index = x.at("index").get<std::size_t>();
             r.outcome = x.at("outcome").get<std::string>();
             r.message = x.value("message", std::string());
+            r.report = x.value("report", std::string());
+            if (steps) {
+                r.completion_time_s = x.at("time_s").get<double>();
+                r.thesis_s = number_or_nan(x.at("thesis_s"));
+                r.points = 1;
+                r.in_order = r.outcome == "done";
+                rows.push_back(r);
+                continue;
+            }
+            r.verdict = x.at("verdict").get<std::string>();
             r.ticks = x.at("ticks").get<uint64_t>();
             r.points = x.at("points").get<std::size_t>();
             r.completion_time_s = x.at("completion_time_s").get<double>();
             r.peak_path_error_in = x.at("peak_path_error_in").get<std::array<double, 3>>();
+            r.peak_path_distance_in = number_or_nan(x.at("peak_path_distance_in"));
+            r.rms_path_distance_in = number_or_nan(x.at("rms_path_distance_in"));
             r.in_order = x.at("every_waypoint_once_in_order").get<bool>();
             r.command_hash = x.at("command_hash").get<std::string>();
             rows.push_back(r);
@@ -333,23 +534,40 @@ std::vector<SweepRow> rows_from_json(const nlohmann::json &j) {
 
 std::string sweep_csv(const SweepGrid &g, const std::vector<SweepRow> &rows) {
     std::ostringstream o;
+    const bool steps = g.kind == "steps";
     o << "index";
     for (const auto &a : g.axes) {
         o << "," << a.key;
     }
-    o << ",rep,outcome,ticks,points,completion_time_s,peak_x_mil,peak_y_mil,peak_z_mil,"
-         "every_waypoint_once_in_order,command_hash\n";
+    if (steps) {
+        o << ",outcome,time_s,thesis_s,deviation_pct\n";
+    } else {
+        o << ",rep,outcome,verdict,ticks,points,completion_time_s,peak_x_mil,peak_y_mil,"
+             "peak_z_mil,peak_distance_mil,rms_distance_mil,every_waypoint_once_in_order,"
+             "command_hash\n";
+    }
+    auto g6 = [](double v) {
+        char t[32];
+        std::snprintf(t, sizeof(t), "%.6g", v);
+        return std::string(std::isfinite(v) ? t : "");
+    };
     for (const auto &r : rows) {
         o << r.index;
         for (const auto &v : g.values_of(r.index)) {
             o << "," << v;
         }
-        char t[32];
-        std::snprintf(t, sizeof(t), "%.6g", r.completion_time_s);
-        o << "," << g.rep_of(r.index) << "," << r.outcome << "," << r.ticks << "," << r.points
-          << "," << t << "," << fmt_mil(r.peak_path_error_in[0]) << ","
-          << fmt_mil(r.peak_path_error_in[1]) << "," << fmt_mil(r.peak_path_error_in[2]) << ","
-          << (r.in_order ? "true" : "false") << "," << r.command_hash << "\n";
+        if (steps) {
+            const double dev = 100.0 * (r.completion_time_s - r.thesis_s) / r.thesis_s;
+            o << "," << r.outcome << "," << g6(r.completion_time_s) << "," << g6(r.thesis_s) << ","
+              << g6(r.completion_time_s > 0 ? dev : NAN) << "\n";
+            continue;
+        }
+        o << "," << g.rep_of(r.index) << "," << r.outcome << "," << r.verdict << "," << r.ticks
+          << "," << r.points << "," << g6(r.completion_time_s) << ","
+          << fmt_mil(r.peak_path_error_in[0]) << "," << fmt_mil(r.peak_path_error_in[1]) << ","
+          << fmt_mil(r.peak_path_error_in[2]) << "," << g6(r.peak_path_distance_in * 1e3) << ","
+          << g6(r.rms_path_distance_in * 1e3) << "," << (r.in_order ? "true" : "false") << ","
+          << r.command_hash << "\n";
     }
     return o.str();
 }
@@ -414,6 +632,57 @@ nlohmann::json merge_sweeps(const std::vector<nlohmann::json> &shards,
                                     "the grid has " + std::to_string(g.size()));
     }
     return sweep_json(g, all);
+}
+
+VmiiResult find_vmii(const std::vector<std::string> &base, double error_in, double lo, double hi,
+                     double resolution,
+                     const std::function<void(const std::string &, const SweepRow &)> &on_run,
+                     double tolerance_mil) {
+    if (!(lo > 0 && lo < hi)) {
+        throw std::invalid_argument("--lo, --hi: want 0 < lo < hi");
+    }
+    if (!(resolution > 0) || !(error_in > 0)) {
+        throw std::invalid_argument("--resolution, --error: want positive numbers");
+    }
+    VmiiResult out;
+    out.grid.kind = "vmii";
+    out.grid.base = base;
+    out.grid.tolerance_mil = tolerance_mil;
+    std::vector<std::string> tried;
+    auto ok_at = [&](double t) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%.10g", t); // exact for the bisection's dyadic steps
+        SweepGrid one = out.grid;
+        one.axes = {{"interval", {b}}};
+        check_grid(one);
+        SweepRow row = run_grid(one, 1).at(0);
+        row.index = out.rows.size();
+        tried.push_back(b);
+        out.rows.push_back(row);
+        const double peak =
+            *std::max_element(row.peak_path_error_in.begin(), row.peak_path_error_in.end());
+        if (on_run) {
+            on_run(b, row);
+        }
+        return row.outcome == "done" && row.in_order && peak < error_in;
+    };
+    // The error grows as the interval shrinks (the arm falls behind the points): the shortest
+    // interval under the bound, assuming that monotony between lo and hi.
+    if (!ok_at(hi)) {
+        out.interval_s = -1.0; // even the slowest interval is over the bound
+    } else if (ok_at(lo)) {
+        out.interval_s = lo;
+    } else {
+        while (hi - lo > resolution) {
+            const double mid = 0.5 * (lo + hi);
+            (ok_at(mid) ? hi : lo) = mid;
+        }
+        out.interval_s = hi;
+    }
+    out.lo = lo;
+    out.hi = hi;
+    out.grid.axes = {{"interval", tried}};
+    return out;
 }
 
 SweepProgress::SweepProgress(std::string what, bool quiet)

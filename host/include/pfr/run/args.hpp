@@ -33,6 +33,9 @@ struct RunArgs {
     std::string km_schedule;  // --km-schedule: servo.km_schedule
     std::string method = "position";
     std::string excitation = "step";
+    // --points N: N of the path's waypoints, evenly spaced along its table, the last kept (0:
+    // all; Section VI.E's position-accuracy runs "utilized only 50 position steps").
+    std::size_t points = 0;
     double interval_s = NAN; // NaN: the robot file's servo.interval
     // Servo timing: NaN / 0 = the robot file's value.
     double tv_s = NAN;
@@ -64,6 +67,11 @@ struct RunArgs {
     // (pfr-mcu) or pil (pfr-pil: the Cortex-M3 image).
     std::string log_mode = "hil";
 };
+
+// --points: n of the waypoints w, evenly spaced along the table, the last kept (n = 0: all).
+// Throws std::invalid_argument "--points N: FILE has only M waypoints" when n > M.
+std::vector<Vec3> subsample_waypoints(const std::vector<Vec3> &w, std::size_t n,
+                                      const std::string &file);
 
 // v as a command-line number that reads back as the same double ("%.17g").
 std::string num17(double v);

@@ -53,6 +53,9 @@ struct LogContents {
     pfr::mcu_status_t last_status{};
 };
 
+// The MCU's sequencer state as the log and summary name it: idle, running, done, fault ("?").
+const char *mcu_state_name(int state);
+
 // Reads a run log. Commands are taken once per tick, in tick order (re-sent duplicates are
 // skipped), each paired with the plant truth of that tick. Throws LogError naming the file.
 LogContents read_log(const std::string &path);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -23,17 +24,22 @@ struct SweepAxis {
 
 // A grid: the base `pfr run` arguments (PATH first), the axes (the last varies fastest), and
 // runs per point with the sensor seed of repetition r = seed_from + r (Monte Carlo over noise).
+// Kind "steps" is Table 4.2's grid of single-axis steps (see steps_grid) instead of `pfr run`s.
 struct SweepGrid {
     std::string
-        kind; // interval, valmin, vmii, grid, ...: what made it (recorded, checked by merge)
+        kind; // interval, valmin, vmii, grid, steps: what made it (recorded, checked by merge)
     std::vector<std::string> base;
     std::vector<SweepAxis> axes;
     int runs_per_point = 1;
     uint64_t seed_from = 1;
+    double tolerance_mil = 1.0; // each run's verdict (summary.json's), > 0
     // Number of runs: product of the axes' sizes times runs_per_point.
     std::size_t size() const;
     // The `pfr run` arguments of run `index` (0 .. size()-1), base first.
     std::vector<std::string> args_of(std::size_t index) const;
+    // The command that reproduces run `index` with its own full report ("pfr run ..." or, for
+    // steps, "pfr step ..."), as words.
+    std::vector<std::string> command_of(std::size_t index) const;
     // The axis values of run `index`, in axis order, and its repetition.
     std::vector<std::string> values_of(std::size_t index) const;
     int rep_of(std::size_t index) const;
@@ -41,7 +47,13 @@ struct SweepGrid {
     static SweepGrid from_json(const nlohmann::json &j); // throws std::invalid_argument
 };
 
-// What one run gives the sweep (the summary.json keys of the same name, in SIL).
+// Table 4.2 as a grid (kind "steps"): axis "step" = "PROGRAM:SIZE" (each row of the table whose
+// program is in `programs`; empty: all) and axis "axis" = x, y, z. Throws std::invalid_argument
+// for an unknown program.
+SweepGrid steps_grid(const std::vector<std::string> &programs = {});
+
+// What one run gives the sweep: its summary.json's keys of the same names (SIL), or for a steps
+// grid the step's completion time beside the thesis'.
 struct SweepRow {
     std::size_t index = 0;
     std::string outcome; // done, timeout, mcu-fault, ..., or "bad-input" (the message says why)
@@ -52,7 +64,15 @@ struct SweepRow {
     std::array<double, 3> peak_path_error_in{}; // at advances, per axis (tip space)
     bool in_order = false;
     std::string command_hash;
+    std::string verdict;                // pass or fail (summary.json's verdict.result), or empty
+    double peak_path_distance_in = NAN; // tip to the desired path, every tick (NaN: none)
+    double rms_path_distance_in = NAN;
+    double thesis_s = NAN; // steps: Table 4.2's time for this step and axis
+    std::string report;    // the run's own index.html relative to the sweep's --out, if written
 };
+
+// Where run `index`'s own outputs go under a sweep's --out when --run-reports: "runs/NNNN".
+std::string run_report_dir(std::size_t index);
 
 // Parses "K/N" (1 <= K <= N); throws std::invalid_argument naming `option`.
 std::pair<std::size_t, std::size_t> parse_shard(const std::string &spec,
@@ -63,19 +83,41 @@ std::pair<std::size_t, std::size_t> parse_shard(const std::string &spec,
 void check_grid(const SweepGrid &g);
 
 // Runs the runs i of the grid with i % shard_n == shard_k - 1 on `jobs` threads (0: every core),
-// SIL, no files; a run that fails to start or ends badly is a row with its outcome. `progress`
-// gets (done, total) after each run. Rows come back in index order.
+// SIL; a run that fails to start or ends badly is a row with its outcome. Without `reports_dir`
+// nothing is written (each run is summarised in memory, every tick up to 2^21 of them); with it
+// each run leaves what `pfr run` leaves (log, trace.csv, summary.json, report) in
+// reports_dir/run_report_dir(i) and its row names that index.html. Either way the rows are the
+// same. `progress` gets (done, total) after each run. Rows come back in index order.
 std::vector<SweepRow> run_grid(const SweepGrid &g, unsigned jobs, std::size_t shard_k = 1,
                                std::size_t shard_n = 1,
-                               const std::function<void(std::size_t, std::size_t)> &progress = {});
+                               const std::function<void(std::size_t, std::size_t)> &progress = {},
+                               const std::string &reports_dir = "");
+
+// The velocity-method input interval study's bisection (Ch. VI.D, the VMII): the shortest
+// interval in [lo, hi] whose run has every waypoint done in order and a peak path error (at
+// advances, any axis) under `error_in`, to within `resolution`, assuming the error grows as the
+// interval shrinks (every run tried is returned, so a violation is visible). `base`: the `pfr run`
+// arguments without --interval. interval_s < 0: even `hi` is over the bound. `on_run` (optional)
+// gets each run's interval and row as it ends. Throws std::invalid_argument for a bad base.
+struct VmiiResult {
+    double interval_s = -1.0;
+    double lo = 0, hi = 0;      // the final bracket
+    SweepGrid grid;             // kind vmii, axis interval = the intervals tried, in order
+    std::vector<SweepRow> rows; // one per interval tried, index = the order tried
+};
+VmiiResult find_vmii(const std::vector<std::string> &base, double error_in, double lo, double hi,
+                     double resolution,
+                     const std::function<void(const std::string &, const SweepRow &)> &on_run = {},
+                     double tolerance_mil = 1.0);
 
 // sweep.json: {pfr_sweep, grid, shard (if not 1/1), rows}; byte-identical for the same grid and
 // rows whatever the jobs, order or sharding (merge_sweeps of all shards equals the unsharded one).
 nlohmann::json sweep_json(const SweepGrid &g, const std::vector<SweepRow> &rows,
                           std::size_t shard_k = 1, std::size_t shard_n = 1);
 std::vector<SweepRow> rows_from_json(const nlohmann::json &j); // throws std::invalid_argument
-// sweep.csv: one line per run: index, the axis values, rep, outcome, ticks, points,
-// completion_time_s, peak path error X/Y/Z in mil, command_hash.
+// sweep.csv: one line per run: index, the axis values, rep, outcome, verdict, ticks, points,
+// completion_time_s, peak path error X/Y/Z in mil, peak and RMS distance in mil, in order,
+// command_hash (steps: index, step, axis, outcome, time_s, thesis_s, deviation_pct).
 std::string sweep_csv(const SweepGrid &g, const std::vector<SweepRow> &rows);
 
 // Merges shards' sweep.json: the same grid and format version in all, every run exactly once.
