@@ -34,7 +34,8 @@ function(pfr_gtest name)
 endfunction()
 
 # Debian splits OpenCV into per-module -dev packages; the CMake config comes only with the whole
-# libopencv-dev. We need core, imgproc and imgcodecs, so find them directly.
+# libopencv-dev. We need core, imgproc and imgcodecs, so find them directly; freetype too, when
+# libopencv-contrib-dev is there (pfr::opencv_freetype).
 function(pfr_find_opencv)
   find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
   add_library(pfr_opencv INTERFACE)
@@ -44,6 +45,20 @@ function(pfr_find_opencv)
     target_link_libraries(pfr_opencv INTERFACE ${OPENCV_${m}_LIB})
   endforeach()
   add_library(pfr::opencv ALIAS pfr_opencv)
+  # The freetype module (libopencv-contrib-dev) sets the report's text in a TrueType font; without
+  # it the report falls back to OpenCV's Hershey font.
+  find_library(OPENCV_freetype_LIB opencv_freetype)
+  find_path(OPENCV_FREETYPE_INCLUDE_DIR opencv2/freetype.hpp PATHS ${OPENCV_INCLUDE_DIR} NO_DEFAULT_PATH)
+  add_library(pfr_opencv_freetype INTERFACE)
+  if(OPENCV_freetype_LIB AND OPENCV_FREETYPE_INCLUDE_DIR)
+    target_link_libraries(pfr_opencv_freetype INTERFACE ${OPENCV_freetype_LIB} pfr_opencv)
+    target_compile_definitions(pfr_opencv_freetype INTERFACE PFR_REPORT_FREETYPE=1)
+  else()
+    message(WARNING "OpenCV's freetype module not found (libopencv-contrib-dev): report figures "
+                    "will use the Hershey font")
+    target_compile_definitions(pfr_opencv_freetype INTERFACE PFR_REPORT_FREETYPE=0)
+  endif()
+  add_library(pfr::opencv_freetype ALIAS pfr_opencv_freetype)
 endfunction()
 
 # add_subdirectory() every immediate child of DIR that has a CMakeLists.txt, in sorted order.

@@ -176,6 +176,36 @@ TEST(PathCli, BadCorpusExitsTwoWithMessageAndNoCsv) {
     }
 }
 
+// A 50,000-character constant name crashed `pfr path` (SIGSEGV, a recursive std::regex_match);
+// 800 chained constants took 47 s. Now: exit 2 naming the file, line and key; the chain of 5000
+// resolves.
+TEST(PathCli, HostileConstantsExitTwoOrResolve) {
+    const fs::path f = scratch("long.toml");
+    std::ofstream(f) << "[constants]\n"
+                     << std::string(50000, 'n')
+                     << " = 1\n[[segment]]\nkind = \"line\"\nto = \"home\"\n";
+    CliRun r = pfr("path '" + f.string() + "'");
+    EXPECT_EQ(r.status, 2) << r.err.substr(0, 300);
+    EXPECT_NE(r.err.find(f.string() +
+                         ":2: constants.nnnnnnnnnnnnnnnn...: a constant's name must be "
+                         "at most 64 characters, not 50000"),
+              std::string::npos)
+        << r.err.substr(0, 300);
+    EXPECT_LT(r.err.size(), 400u) << "the name is not echoed in full";
+
+    std::string chain = "[constants]\n";
+    for (int i = 0; i < 5000; ++i) {
+        chain += "c" + std::to_string(i) + " = \"c" + std::to_string(i + 1) + "+0\"\n";
+    }
+    chain += "c5000 = 0.5\n[[segment]]\nkind = \"line\"\nto = [\"c0\", \"c0\", 0]\n";
+    std::ofstream(f) << chain;
+    r = pfr("path '" + f.string() + "' --json");
+    EXPECT_EQ(r.status, 0) << r.err.substr(0, 300);
+    EXPECT_NE(r.out.find("\"bbox\":{\"min\":[0,0,0],\"max\":[0.5,0.5,0]}"), std::string::npos)
+        << r.out.substr(0, 300);
+    fs::remove(f);
+}
+
 // GIVEN a shipped path and the articulated robot, WHEN `pfr path NAME --robot articulated --json`
 // THEN it prints the joint waypoints (one per waypoint, CP3 in [0, pi]), the largest joint step
 // per joint, a round trip tip -> joints -> tip of at most 1e-12 in and the direct conversion; a

@@ -157,7 +157,7 @@ TEST(ReportJointFigures, PathErrorCsvIsWaypointMinusJointInMilliradians) {
         EXPECT_EQ(r[0], "at each waypoint advance: waypoint - joint");
         EXPECT_EQ(r[2], "time (s)");
         EXPECT_EQ(r[3], "error (mrad)");
-        if (r[1] == "tolerance +/- 1 mrad" || r[1] == "series 5") { // the guides
+        if (r[1] == "tolerance \u00b11 mrad" || r[1] == "tolerance \u22121 mrad") { // the guides
             EXPECT_EQ(std::fabs(std::stod(r[5])), 1.0);
             continue;
         }
@@ -177,7 +177,7 @@ TEST(ReportJointFigures, PathErrorCsvIsWaypointMinusJointInMilliradians) {
     Figure fig = joint_path_error_figure(t, o);
     const auto &sr = fig.axes(0).series();
     ASSERT_EQ(sr.size(), 5u);
-    EXPECT_EQ(sr[3].label, "tolerance +/- 1 mrad");
+    EXPECT_EQ(sr[3].label, "tolerance \u00b11 mrad");
     EXPECT_EQ(sr[3].y.at(0), 1.0);
     EXPECT_EQ(sr[4].y.at(0), -1.0);
     // and without a tolerance, none

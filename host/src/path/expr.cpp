@@ -5,7 +5,8 @@
 #include <cctype>
 #include <algorithm>
 #include <cmath>
-#include <regex>
+#include <string>
+#include <unordered_set>
 
 namespace pfr::path::detail {
 namespace {
@@ -44,15 +45,119 @@ std::string var_list(const Variables &vars) {
     return s;
 }
 
-void configure(mu::Parser &p, const Variables &vars, const Constants &constants) {
+// The identifiers `text` uses that are not variables or built-ins, as muparser reads them (its
+// used-variables query, undefined names allowed); throws mu::ParserError for a syntax error.
+std::unordered_set<std::string> undefined_names(const std::string &text, const Variables &vars) {
+    mu::Parser p;
     p.DefineConst("pi", kPi);
     p.DefineConst("e", kE);
+    for (const auto &[name, addr] : vars) {
+        p.DefineVar(name, addr);
+    }
+    p.SetExpr(text);
+    std::unordered_set<std::string> names;
+    for (const auto &[name, addr] : p.GetUsedVar()) {
+        if (std::none_of(vars.begin(), vars.end(),
+                         [&](const auto &v) { return v.first == name; })) {
+            names.insert(name);
+        }
+    }
+    return names;
+}
+
+// Defines pi, e, the variables and the constants. With many constants only those the text uses
+// are defined: defining one costs a map insert, so all of them in every expression of a file of
+// thousands would cost their product.
+void configure(mu::Parser &p, const std::string &text, const Variables &vars,
+               const Constants &constants) {
+    p.DefineConst("pi", kPi);
+    p.DefineConst("e", kE);
+    constexpr std::size_t kDefineAll = 16;
+    bool all = constants.size() <= kDefineAll;
+    std::unordered_set<std::string> used;
+    if (!all) {
+        try {
+            used = undefined_names(text, vars);
+        } catch (const mu::ParserError &) {
+            all = true; // a syntax error: defined as before, so the message is the same
+        }
+    }
     for (const auto &[name, value] : constants) {
-        p.DefineConst(name, value);
+        if (all || used.count(name) != 0) {
+            p.DefineConst(name, value);
+        }
     }
     for (const auto &[name, addr] : vars) {
         p.DefineVar(name, addr);
     }
+}
+
+// muparser's message without its 0-based "[found] at [expression] position N[.]" (we give a
+// 1-based character). A plain scan, no std::regex: the message holds the user's token.
+std::string strip_position(const std::string &msg) {
+    auto space = [&msg](std::size_t i) {
+        return std::isspace(static_cast<unsigned char>(msg[i])) != 0;
+    };
+    auto back_spaces = [&](std::size_t i) {
+        while (i > 0 && space(i - 1)) {
+            --i;
+        }
+        return i;
+    };
+    auto ends_with = [&msg](std::size_t end, const std::string &word) {
+        return end >= word.size() && msg.compare(end - word.size(), word.size(), word) == 0;
+    };
+    const std::string kPosition = "position";
+    std::string out;
+    std::size_t copied = 0; // msg[0, copied) is in out (or dropped)
+    for (std::size_t p = msg.find(kPosition); p != std::string::npos;
+         p = msg.find(kPosition, p + 1)) {
+        // After "position": \s+ \d+ \.?
+        std::size_t e = p + kPosition.size();
+        const std::size_t s0 = e;
+        while (e < msg.size() && space(e)) {
+            ++e;
+        }
+        const std::size_t d0 = e;
+        while (e < msg.size() && std::isdigit(static_cast<unsigned char>(msg[e]))) {
+            ++e;
+        }
+        if (d0 == s0 || e == d0) {
+            continue;
+        }
+        if (e < msg.size() && msg[e] == '.') {
+            ++e;
+        }
+        // Before it: \s* (found\s+)? at \s+ (expression\s+)?
+        std::size_t i = back_spaces(p);
+        if (i == p) {
+            continue;
+        }
+        if (ends_with(i, "expression")) {
+            const std::size_t j = back_spaces(i - 10);
+            if (j == i - 10) {
+                continue;
+            }
+            i = j;
+        }
+        if (!ends_with(i, "at")) {
+            continue;
+        }
+        i -= 2;
+        const std::size_t f = back_spaces(i);
+        if (f < i && ends_with(f, "found")) {
+            i = f - 5;
+        }
+        i = back_spaces(i);
+        if (i < copied) {
+            continue; // overlaps the previous match
+        }
+        out.append(msg, copied, i - copied);
+        copied = e;
+        p = e - 1;
+    }
+    out.append(msg, copied, std::string::npos);
+    return out;
 }
 
 [[noreturn]] void rethrow(const mu::ParserError &err, const std::string &text,
@@ -103,8 +208,7 @@ void configure(mu::Parser &p, const Variables &vars, const Constants &constants)
         break;
     default: {
         // muparser's own text, minus its 0-based "at position N" (we give a 1-based character).
-        static const std::regex tail(R"(\s*(found\s+)?at\s+(expression\s+)?position\s+\d+\.?)");
-        what = std::regex_replace(err.GetMsg(), tail, "");
+        what = strip_position(err.GetMsg());
         while (!what.empty() && (what.back() == '.' || what.back() == ' ')) {
             what.pop_back();
         }
@@ -135,7 +239,7 @@ bool is_reserved_name(const std::string &name) {
             return true;
         }
     }
-    mu::Parser p;
+    static const mu::Parser p; // its built-in functions
     return p.GetFunDef().count(name) != 0;
 }
 
@@ -149,7 +253,7 @@ Expr::Expr(std::string text, const Variables &vars, const Constants &constants, 
                         static_cast<int>(eq + 1));
     }
     try {
-        configure(parser_, vars, constants);
+        configure(parser_, text_, vars, constants);
         parser_.SetExpr(text_);
         (void)parser_.Eval(); // parses and builds the bytecode; the value is irrelevant here
     } catch (const mu::ParserError &err) {
@@ -172,19 +276,15 @@ double eval_constant(const std::string &text, const Constants &constants, const 
     return v;
 }
 
-std::string unknown_identifier(const std::string &text, const Constants &constants) {
+std::vector<std::string> used_names(const std::string &text) {
     try {
-        mu::Parser p;
-        configure(p, {}, constants);
-        p.SetExpr(text);
-        (void)p.Eval();
-    } catch (const mu::ParserError &err) {
-        const std::string tok = err.GetToken();
-        if (err.GetCode() == mu::ecUNASSIGNABLE_TOKEN && !tok.empty() && is_ident_start(tok[0])) {
-            return tok;
-        }
+        const auto names = undefined_names(text, {});
+        std::vector<std::string> v(names.begin(), names.end());
+        std::sort(v.begin(), v.end());
+        return v;
+    } catch (const mu::ParserError &) {
+        return {}; // evaluating it gives the message
     }
-    return {};
 }
 
 } // namespace pfr::path::detail

@@ -50,9 +50,9 @@ bool is_reserved_name(const std::string &name);
 // non-finite result.
 double eval_constant(const std::string &text, const Constants &constants, const Origin &origin);
 
-// The unknown identifier of a failed constant expression, if that was the failure (used to
-// resolve constants that refer to one another); empty otherwise.
-std::string unknown_identifier(const std::string &text, const Constants &constants);
+// The names of constants `text` uses, as muparser reads them (pi and e aside), sorted; empty for
+// an expression muparser cannot read (evaluating it then gives the message).
+std::vector<std::string> used_names(const std::string &text);
 
 // "nan", "inf" or "-inf".
 std::string nonfinite_name(double v);

@@ -2,10 +2,11 @@
 // SPDX-License-Identifier: MIT
 #include "pfr/path/io.hpp"
 
+#include "pfr/common/atomic_write.hpp"
+
 #include <charconv>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
 #include <unistd.h>
@@ -74,28 +75,10 @@ void write_csv(const Path &path, std::ostream &out) {
 }
 
 void write_csv_file(const Path &path, const std::string &file) {
-    namespace fs = std::filesystem;
-    const fs::path target(file);
-    fs::path tmp = target;
-    tmp += ".tmp." + std::to_string(::getpid());
-    try {
-        {
-            std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-            if (!out) {
-                throw std::runtime_error("cannot write " + file);
-            }
-            write_csv(path, out);
-            out.flush();
-            if (!out) {
-                throw std::runtime_error("error writing " + file);
-            }
-        }
-        fs::rename(tmp, target);
-    } catch (...) {
-        std::error_code ec;
-        fs::remove(tmp, ec);
-        throw;
-    }
+    std::ostringstream out;
+    write_csv(path, out);
+    // Whole or absent; a device, FIFO or a symbolic link's target written as pfr::io says.
+    pfr::io::write_file_atomic(file, out.str(), ".tmp." + std::to_string(::getpid()));
 }
 
 void write_json(const Path &path, std::ostream &out, bool with_waypoints) {

@@ -10,8 +10,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
+#include <unordered_map>
+#include <vector>
 
 namespace pfr::path {
 namespace {
@@ -154,53 +155,89 @@ class Reader {
         if (t == nullptr) {
             fail(line_of(n), "constants", "must be a table of name = value");
         }
-        static const std::regex ident("[A-Za-z_][A-Za-z0-9_]*");
+        if (t->size() > kMaxConstants) {
+            fail(line_of(n), "constants",
+                 "at most " + std::to_string(kMaxConstants) + " constants, not " +
+                     std::to_string(t->size()));
+        }
         struct Pending {
             std::string name, text;
             int line;
+            std::vector<std::string> uses; // the names its expression uses
+            std::vector<std::size_t> deps; // indices of the pending constants among them
         };
         std::vector<Pending> pending;
+        std::unordered_map<std::string, double> known;
         for (auto &&[k, v] : *t) {
             const std::string name(k.str());
+            check_constant_name(name, line_of(k));
             const std::string key = "constants." + name;
-            if (!std::regex_match(name, ident)) {
-                fail(line_of(k), key, "a constant's name must be an identifier");
-            }
             if (detail::is_reserved_name(name)) {
                 fail(line_of(k), key,
                      "'" + name + "' is a variable, built-in constant or function");
             }
             if (v.is_string()) {
-                pending.push_back({name, v.as_string()->get(), line_of(v)});
+                pending.push_back({name, v.as_string()->get(), line_of(v), {}, {}});
             } else {
                 constants_.emplace_back(name, number(v, key));
+                known.emplace(name, constants_.back().second);
             }
         }
-        // Constants may use one another: resolve in passes.
-        while (!pending.empty()) {
-            bool progress = false;
-            for (auto it = pending.begin(); it != pending.end();) {
-                const std::string unknown = detail::unknown_identifier(it->text, constants_);
-                const bool waits = std::any_of(pending.begin(), pending.end(),
-                                               [&](const Pending &p) { return p.name == unknown; });
-                if (waits) {
-                    ++it;
+        // Constants may use one another: evaluate each once, after those it uses (depth-first,
+        // in file order), so the time is linear in their number; a cycle is named.
+        std::unordered_map<std::string, std::size_t> index;
+        for (std::size_t i = 0; i < pending.size(); ++i) {
+            index.emplace(pending[i].name, i);
+        }
+        for (Pending &p : pending) {
+            p.uses = detail::used_names(p.text);
+            for (const std::string &u : p.uses) {
+                const auto it = index.find(u);
+                if (it != index.end()) {
+                    p.deps.push_back(it->second);
+                }
+            }
+        }
+        enum class Mark { New, Open, Done };
+        std::vector<Mark> mark(pending.size(), Mark::New);
+        struct Frame {
+            std::size_t node, next; // next: the index in deps to visit next
+        };
+        std::vector<Frame> stack;
+        for (std::size_t root = 0; root < pending.size(); ++root) {
+            if (mark[root] != Mark::New) {
+                continue;
+            }
+            mark[root] = Mark::Open;
+            stack.push_back({root, 0});
+            while (!stack.empty()) {
+                Frame &f = stack.back();
+                const Pending &p = pending[f.node];
+                if (f.next < p.deps.size()) {
+                    const std::size_t d = p.deps[f.next++];
+                    if (mark[d] == Mark::Open) {
+                        fail_cycle(pending[d].name, pending[d].line, stack, d, pending);
+                    }
+                    if (mark[d] == Mark::New) {
+                        mark[d] = Mark::Open;
+                        stack.push_back({d, 0});
+                    }
                     continue;
                 }
-                constants_.emplace_back(
-                    it->name,
-                    detail::eval_constant(it->text, constants_,
-                                          Origin{file_, it->line, "constants." + it->name}));
-                it = pending.erase(it);
-                progress = true;
-            }
-            if (!progress) {
-                std::vector<std::string> names;
-                for (const auto &p : pending) {
-                    names.push_back(p.name);
+                // Every constant it uses is known: only those are given to the parser.
+                Constants used;
+                for (const std::string &u : p.uses) {
+                    const auto it = known.find(u);
+                    if (it != known.end()) {
+                        used.emplace_back(u, it->second);
+                    }
                 }
-                fail(pending.front().line, "constants." + pending.front().name,
-                     "constants " + join(names) + " refer to one another in a cycle");
+                const double v = detail::eval_constant(
+                    p.text, used, Origin{file_, p.line, "constants." + p.name});
+                constants_.emplace_back(p.name, v);
+                known.emplace(p.name, v);
+                mark[f.node] = Mark::Done;
+                stack.pop_back();
             }
         }
     }
@@ -208,6 +245,43 @@ class Reader {
     const Constants &constants() const { return constants_; }
 
   private:
+    // [A-Za-z_][A-Za-z0-9_]*, at most kMaxConstantNameLength characters (a plain loop: a regex
+    // match recurses per character and overflowed the stack on a 50,000-character name).
+    void check_constant_name(const std::string &name, int line) const {
+        if (name.size() > kMaxConstantNameLength) {
+            fail(line, "constants." + name.substr(0, 16) + "...",
+                 "a constant's name must be at most " + std::to_string(kMaxConstantNameLength) +
+                     " characters, not " + std::to_string(name.size()));
+        }
+        auto letter = [](char c) {
+            return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_';
+        };
+        bool ok = !name.empty() && letter(name[0]);
+        for (std::size_t i = 1; ok && i < name.size(); ++i) {
+            ok = letter(name[i]) || (name[i] >= '0' && name[i] <= '9');
+        }
+        if (!ok) {
+            fail(line, "constants." + name,
+                 "a constant's name must be an identifier ([A-Za-z_][A-Za-z0-9_]*)");
+        }
+    }
+
+    // "constants a -> b -> a refer to one another in a cycle", at the first one's line.
+    template <class Frames, class PendingList>
+    [[noreturn]] void fail_cycle(const std::string &name, int line, const Frames &stack,
+                                 std::size_t closing, const PendingList &pending) const {
+        std::string chain;
+        bool in = false;
+        for (const auto &f : stack) {
+            in = in || f.node == closing;
+            if (in) {
+                chain += pending[f.node].name + " -> ";
+            }
+        }
+        chain += name;
+        fail(line, "constants." + name, "constants refer to one another in a cycle: " + chain);
+    }
+
     std::string file_;
     Constants constants_;
 };

@@ -8,5 +8,5 @@ target_link_libraries(pfr_pil PUBLIC pfr_fw_link pfr_lcmtypes_cpp)
 pfr_cxx_target(pfr_pil)
 
 add_executable(pfr-pil pil_main.cpp)
-target_link_libraries(pfr-pil PRIVATE pfr_pil pfr_common CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(pfr-pil PRIVATE pfr_pil pfr_common pfr_io CLI11::CLI11 nlohmann_json::nlohmann_json)
 pfr_cxx_target(pfr-pil)

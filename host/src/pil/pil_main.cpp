@@ -7,12 +7,12 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "pfr/common/atomic_write.hpp"
 #include "pil.hpp"
 
 namespace {
@@ -202,10 +202,10 @@ int main(int argc, char **argv) {
         const auto j = stats_json(*bridge, serial.empty() ? "qemu" : serial, qemu_pid,
                                   serial.empty() ? icount_shift : -1);
         if (!stats_file.empty()) {
-            std::ofstream f(stats_file);
-            f << j.dump(2) << "\n";
-            if (!f) {
-                std::cerr << "pfr-pil: cannot write " << stats_file << "\n";
+            try {
+                pfr::io::write_file_atomic(stats_file, j.dump(2) + "\n", ".part");
+            } catch (const pfr::io::WriteError &e) {
+                std::cerr << "pfr-pil: " << e.what() << "\n";
                 rc = 1;
             }
         }

@@ -6,7 +6,9 @@ add_library(pfr_report STATIC
   decimate.cpp figures.cpp plot.cpp render.cpp synthetic.cpp ticks.cpp view3d.cpp
   ${PFR_REPORT_HEADERS})
 target_include_directories(pfr_report PUBLIC ${PROJECT_SOURCE_DIR}/host/include)
-target_link_libraries(pfr_report PUBLIC pfr::opencv PRIVATE Threads::Threads)
+target_link_libraries(pfr_report PUBLIC pfr::opencv PRIVATE Threads::Threads pfr_io)
+# TrueType text (opencv_freetype) and the servo parameters from a run's options JSON.
+target_link_libraries(pfr_report PRIVATE pfr::opencv_freetype nlohmann_json::nlohmann_json)
 pfr_cxx_target(pfr_report)
 
 # `make bench`: {"report_s": ...} for every figure of a 505-point circle run (goal < 1 s).

@@ -4,6 +4,8 @@
 
 #include "pfr/report/view3d.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -235,8 +237,10 @@ std::string advance_error_panel(Axes &ax, const Trace &t, const Options &o, cons
     }
     if (tol) {
         ax.hline(tol_v * kMil, line(okabe_ito::black, 2.0, Dash::dotted),
-                 "tolerance +/- " + tol_text);
-        ax.hline(-tol_v * kMil, line(okabe_ito::black, 2.0, Dash::dotted));
+                 "tolerance \u00b1" + tol_text);
+        ax.hline(-tol_v * kMil, line(okabe_ito::black, 2.0, Dash::dotted),
+                 "tolerance \u2212" + tol_text)
+            .in_legend = false;
     }
     ax.set_ylabel(std::string("error (") + c.err_unit + ")");
     ax.set_xlabel("time (s)");
@@ -256,20 +260,91 @@ Figure joint_time_response_figure(const Trace &t, const Options &o) {
     return time_response(t, o, kJoint);
 }
 
+namespace {
+
+// Styles of a chattering signal: every tick thin and faint, its running mean bold on top.
+Style raw_style(Color c) {
+    return line(lighten(c, 0.62), 1.0);
+}
+Style mean_style(Color c) {
+    return line(c, 3.0);
+}
+Style curve_style() {
+    return line(okabe_ito::black, 2.0, Dash::dashed);
+}
+const char *const kCurveLabel = "switching curve X\u2032 = A\u00b7K\u2081\u00b7\u221a|E|";
+
+// The switching curve into each waypoint of a STEP run along axis a, tip inches and in/s: from
+// the point before it (the start, or the previous waypoint) to it, denser near the waypoint where
+// the curve is steep; NaN between waypoints (a gap).
+void switching_curves(const Trace &t, const ServoCurves &sc, size_t a, std::vector<double> &x,
+                      std::vector<double> &v) {
+    constexpr int kPoints = 160;
+    double from = t.start_in[a];
+    for (const Vec3 &w : t.waypoints_in) {
+        const double to = w[a];
+        if (std::isfinite(from) && std::isfinite(to) && from != to) {
+            for (int i = 0; i <= kPoints; ++i) {
+                const double u = 1.0 - static_cast<double>(i) / kPoints;
+                const double xi = to - (to - from) * u * u; // u = 1: from, u = 0: the waypoint
+                x.push_back(xi);
+                v.push_back(sc.tip_velocity(a, to - xi));
+            }
+            x.push_back(NAN);
+            v.push_back(NAN);
+        }
+        from = to;
+    }
+}
+
+} // namespace
+
 Figure phase_plane_figure(const Trace &t, const Options &o) {
     Figure fig(o.width, o.height);
     fig.set_title(run_title(t, o) + ": X, Y and Z phase plane (actual tip)");
     fig.set_grid(1, 3);
-    fig.add_legend_entry("start", start_style());
-    fig.add_legend_entry("end", end_style());
     auto pos = xyz(t, &run::TraceSample::tip_in);
     auto vel = xyz(t, &run::TraceSample::tip_vel_in_s);
+    const std::vector<double> ts = times(t);
+    bool chatter = false;
+    for (size_t a = 0; a < 3; ++a) {
+        chatter = chatter || chatters(ts, vel[a]);
+    }
+    const bool curves = o.servo.drawable() && !t.joint_space_figures && !t.waypoints_in.empty() &&
+                        t.waypoints_in.size() <= kMaxSwitchingCurveWaypoints;
+    fig.add_legend_entry("start", start_style());
+    fig.add_legend_entry("end", end_style());
+    if (chatter) {
+        fig.add_legend_entry("every tick", raw_style(okabe_ito::black));
+        fig.add_legend_entry("mean over 20 ms", mean_style(okabe_ito::black));
+    }
+    if (curves) {
+        fig.add_legend_entry(kCurveLabel, curve_style());
+    }
     for (size_t a = 0; a < 3; ++a) {
         Axes &ax = fig.add_axes(0, static_cast<int>(a));
         start_end_markers(ax, pos[a], vel[a], false);
-        Series &sr = ax.plot(std::move(pos[a]), std::move(vel[a]), line(axis_color(a), 2.5),
-                             std::string(kAxisName[a]) + " tip");
-        sr.z_order = -1; // under the start / end markers
+        const std::string name = std::string(kAxisName[a]) + " tip";
+        if (chatter) {
+            std::vector<double> mx = running_mean(ts, pos[a], kMeanWindowS);
+            std::vector<double> mv = running_mean(ts, vel[a], kMeanWindowS);
+            ax.plot(std::move(pos[a]), std::move(vel[a]), raw_style(axis_color(a)),
+                    name + " (every tick)")
+                .z_order = -2;
+            ax.plot(std::move(mx), std::move(mv), mean_style(axis_color(a)),
+                    name + " (mean over 20 ms)")
+                .z_order = -1;
+        } else {
+            ax.plot(std::move(pos[a]), std::move(vel[a]), line(axis_color(a), 2.5), name).z_order =
+                -1; // under the start / end markers
+        }
+        if (curves) {
+            std::vector<double> cx;
+            std::vector<double> cv;
+            switching_curves(t, o.servo, a, cx, cv);
+            ax.plot(std::move(cx), std::move(cv), curve_style(),
+                    std::string(kAxisName[a]) + " switching curve");
+        }
         ax.set_legend(LegendLoc::none);
         ax.set_title(std::string(kAxisName[a]) + " axis");
         ax.set_xlabel(std::string(kAxisName[a]) + " position (in)");
@@ -278,6 +353,22 @@ Figure phase_plane_figure(const Trace &t, const Options &o) {
         }
         ax.set_x_min_span(kMinSpan);
         ax.set_y_min_span(0.1);
+    }
+    if (curves) {
+        std::string note = "switching curve into each waypoint: A\u00b7K\u2081 = ";
+        for (size_t a = 0; a < 3; ++a) {
+            note += (a ? " / " : "") + num(o.servo.a_k1(a), 4);
+        }
+        note += " \u221arad/s (A = \u221a(2\u00b7KM\u00b7VSAT)), K = ";
+        for (size_t a = 0; a < 3; ++a) {
+            note += (a ? " / " : "") + num(o.servo.k[a], 3);
+        }
+        if (o.servo.adapt_km) {
+            note += " (configured KM; the run adapts it)";
+        }
+        fig.set_note(note);
+    } else if (chatter) {
+        fig.set_note("faint: every tick; bold: running mean over 20 ms of position and velocity");
     }
     return fig;
 }
@@ -325,7 +416,16 @@ Figure path_error_figure(const Trace &t, const Options &o) {
     for (double &v : d) {
         v *= kMil;
     }
-    bot.plot(times(t), std::move(d), line(okabe_ito::reddish_purple, 2.5), "distance");
+    const std::vector<double> ts = times(t);
+    if (chatters(ts, d)) {
+        std::vector<double> m = running_mean(ts, d, kMeanWindowS);
+        bot.plot(ts, std::move(d), raw_style(okabe_ito::reddish_purple), "distance (every tick)")
+            .z_order = -1;
+        bot.plot(ts, std::move(m), mean_style(okabe_ito::reddish_purple),
+                 "distance (mean over 20 ms)");
+    } else {
+        bot.plot(ts, std::move(d), line(okabe_ito::reddish_purple, 2.5), "distance");
+    }
     if (tol) {
         bot.hline(o.tolerance_in * kMil, line(okabe_ito::black, 2.0, Dash::dotted),
                   "tolerance " + tol_mil);
@@ -503,11 +603,13 @@ Figure cube_view(const Trace &t, const Options &o, CubePaths paths) {
         }
     }
     const Style proj = line(okabe_ito::sky_blue, 2.5);
-    proj_series(std::move(tip), line(okabe_ito::blue, 4.0), std::move(paths.label), true);
+    proj_series(std::move(tip), line(okabe_ito::blue, 5.0), std::move(paths.label), true);
     if (paths.desired != nullptr) {
-        // Under the tip here (an overview: the tip is what matters; the plane projections put
-        // the desired path on top for detail).
-        proj_series(*paths.desired, desired_style(), "desired path", true).z_order = -1;
+        // On top of the tip, thin and dashed: where the tip follows it closely (everywhere, on a
+        // good run) the wider blue shows on both sides and between the dashes; drawn under, the
+        // desired path would be hidden.
+        proj_series(*paths.desired, line(okabe_ito::black, 2.0, Dash::dashed), "desired path", true)
+            .z_order = 1;
     }
     const std::string &pn = paths.short_name;
     for (auto [pts, name] : {std::pair{&floor_p, " on the floor (XY)"},
@@ -519,8 +621,8 @@ Figure cube_view(const Trace &t, const Options &o, CubePaths paths) {
     }
     ax.plot({}, {}, proj, pn + " projected on floor and walls").in_csv = false;
     if (!ends.empty()) {
-        proj_series({ends[0]}, start_style(), "start", true);
-        proj_series({ends[1]}, end_style(), "end", true);
+        proj_series({ends[0]}, start_style(), "start", true).z_order = 2;
+        proj_series({ends[1]}, end_style(), "end", true).z_order = 2;
     }
     // Tick labels along three outer edges, pushed away from the cube's middle on screen.
     const auto centre = project({(L[0] + H[0]) / 2, (L[1] + H[1]) / 2, (L[2] + H[2]) / 2});
@@ -612,29 +714,39 @@ Figure view3d_path_figure(const Trace &t, PathKind which, const Options &o) {
 }
 
 namespace {
-// Mean of y over the samples whose time lies within +-w/2 of each sample's (prefix sums, two
-// pointers): the bang-bang drive's effective value, which the raw trace hides in a solid band.
-std::vector<double> running_mean(const std::vector<double> &ts, const std::vector<double> &y,
-                                 double w) {
-    const size_t n = std::min(ts.size(), y.size());
-    std::vector<double> pre(n + 1, 0.0);
+// The running mean m (over window w, at every tick) sampled once per window, at the tick nearest
+// the middle of each w-long block from the first tick: the block means, each independent of the
+// next, so the line shows the drive's trend rather than the running mean's tick-to-tick jitter.
+void block_means(const std::vector<double> &ts, const std::vector<double> &m, double w,
+                 std::vector<double> &bx, std::vector<double> &by) {
+    const size_t n = std::min(ts.size(), m.size());
+    double t0 = NAN;
     for (size_t i = 0; i < n; ++i) {
-        pre[i + 1] = pre[i] + (std::isfinite(y[i]) ? y[i] : 0.0);
+        if (std::isfinite(ts[i])) {
+            t0 = ts[i];
+            break;
+        }
     }
-    std::vector<double> out(n, NAN);
-    size_t lo = 0;
-    size_t hi = 0;
+    if (!std::isfinite(t0)) {
+        return;
+    }
+    double next = t0 + w / 2; // centre of the first block
     for (size_t i = 0; i < n; ++i) {
-        while (lo < i && ts[lo] < ts[i] - w / 2) {
-            ++lo;
+        if (!std::isfinite(ts[i]) || ts[i] < next) {
+            continue;
         }
-        hi = std::max(hi, i);
-        while (hi + 1 < n && ts[hi + 1] <= ts[i] + w / 2) {
-            ++hi;
+        // ts[i] is the first tick at or after the centre: take it or the one before, whichever
+        // is nearer.
+        size_t k = i;
+        if (i > 0 && std::isfinite(ts[i - 1]) && next - ts[i - 1] < ts[i] - next) {
+            k = i - 1;
         }
-        out[i] = (pre[hi + 1] - pre[lo]) / static_cast<double>(hi + 1 - lo);
+        bx.push_back(ts[k]);
+        by.push_back(m[k]);
+        while (next <= ts[i]) {
+            next += w;
+        }
     }
-    return out;
 }
 
 // The time of the advance with the largest path error (the figure's zoom), else mid-run.
@@ -663,7 +775,6 @@ double zoom_centre(const Trace &t) {
 // each on its own scale), then the voltage tick by tick over 3 ms around the largest path error,
 // where the switching shows. The note gives the peak |current|.
 Figure drive_figure(const Trace &t, const Options &o) {
-    constexpr double kMeanWindowS = 20e-3;
     constexpr double kZoomS = 3e-3;
     Figure fig(o.width, o.height);
     fig.set_title(run_title(t, o) + ": drive voltage and armature current");
@@ -684,10 +795,13 @@ Figure drive_figure(const Trace &t, const Options &o) {
         }
         std::array<std::vector<double>, 3> ys;
         std::array<std::vector<double>, 3> xs;
+        std::array<std::vector<double>, 3> bx; // block means: one per 20 ms
+        std::array<std::vector<double>, 3> by;
         for (size_t a = 0; a < 3; ++a) {
             if (row < 2) {
                 xs[a] = ts;
                 ys[a] = running_mean(ts, cols[a], kMeanWindowS);
+                block_means(ts, ys[a], kMeanWindowS, bx[a], by[a]);
             } else {
                 for (size_t i = 0; i < ts.size() && i < cols[a].size(); ++i) {
                     if (std::fabs(ts[i] - zc) <= kZoomS / 2) {
@@ -715,9 +829,12 @@ Figure drive_figure(const Trace &t, const Options &o) {
             if (row < 2) {
                 const std::string what = row == 0 ? "voltage" : "current";
                 ax.set_name(joint + " " + what + ", mean over 20 ms");
-                ax.plot(std::move(xs[a]), std::move(ys[a]), line(axis_color(a), 2.5),
-                        std::string(kAxisName[a]) + " " + what + ", mean over 20 ms");
-                ax.hline(0.0, line(okabe_ito::black, 1.0, Dash::dashed));
+                ax.plot(std::move(xs[a]), std::move(ys[a]), raw_style(axis_color(a)),
+                        std::string(kAxisName[a]) + " " + what + " (running mean over 20 ms)")
+                    .z_order = -1;
+                ax.plot(std::move(bx[a]), std::move(by[a]), mean_style(axis_color(a)),
+                        std::string(kAxisName[a]) + " " + what + " (mean of each 20 ms)");
+                ax.hline(0.0, line(okabe_ito::black, 1.0, Dash::dashed), "zero").in_csv = false;
                 share_time_axis(ax, t);
                 if (row == 0) {
                     ax.set_x_tick_labels(false);
@@ -749,9 +866,10 @@ Figure drive_figure(const Trace &t, const Options &o) {
             }
         }
     }
-    fig.set_note("means over 20 ms; zoom: 3 ms at the largest path error, t = " + num(zc, 4) +
-                 " s; peak |I| " + num(peak_i[0], 3) + " / " + num(peak_i[1], 3) + " / " +
-                 num(peak_i[2], 3) + " A");
+    fig.set_note("bold: mean of each 20 ms; faint: running 20 ms mean; zoom: 3 ms at the largest "
+                 "path error, t = " +
+                 num(zc, 4) + " s; peak |I| " + num(peak_i[0], 3) + " / " + num(peak_i[1], 3) +
+                 " / " + num(peak_i[2], 3) + " A");
     return fig;
 }
 
@@ -812,6 +930,132 @@ std::vector<FigureSpec> figure_specs(const Trace &t) {
         specs.insert(specs.end(), joint.begin(), joint.end());
     }
     return specs;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Means, chatter, servo curves
+
+std::vector<double> running_mean(const std::vector<double> &ts, const std::vector<double> &y,
+                                 double w) {
+    const size_t n = std::min(ts.size(), y.size());
+    std::vector<double> sum(n + 1, 0.0);
+    std::vector<size_t> cnt(n + 1, 0);
+    for (size_t i = 0; i < n; ++i) {
+        const bool ok = std::isfinite(y[i]);
+        sum[i + 1] = sum[i] + (ok ? y[i] : 0.0);
+        cnt[i + 1] = cnt[i] + (ok ? 1 : 0);
+    }
+    std::vector<double> out(n, NAN);
+    size_t lo = 0;
+    size_t hi = 0;
+    for (size_t i = 0; i < n; ++i) {
+        if (!std::isfinite(ts[i])) {
+            continue;
+        }
+        while (lo < i && !(ts[lo] >= ts[i] - w / 2)) {
+            ++lo;
+        }
+        hi = std::max(hi, i);
+        while (hi + 1 < n && ts[hi + 1] <= ts[i] + w / 2) {
+            ++hi;
+        }
+        const size_t c = cnt[hi + 1] - cnt[lo];
+        if (c > 0) {
+            out[i] = (sum[hi + 1] - sum[lo]) / static_cast<double>(c);
+        }
+    }
+    return out;
+}
+
+bool chatters(const std::vector<double> &ts, const std::vector<double> &y) {
+    const size_t n = std::min(ts.size(), y.size());
+    double lo = INFINITY;
+    double hi = -INFINITY;
+    size_t reversals = 0;
+    int last = 0;
+    double prev = NAN;
+    for (size_t i = 0; i < n; ++i) {
+        if (!std::isfinite(y[i]) || !std::isfinite(ts[i])) {
+            continue;
+        }
+        lo = std::min(lo, ts[i]);
+        hi = std::max(hi, ts[i]);
+        if (std::isfinite(prev) && y[i] != prev) {
+            const int dir = y[i] > prev ? 1 : -1;
+            reversals += (last != 0 && dir != last) ? 1 : 0;
+            last = dir;
+        }
+        prev = y[i];
+    }
+    const double span = hi - lo;
+    return span >= 5 * kMeanWindowS && static_cast<double>(reversals) >= 5.0 * span / kMeanWindowS;
+}
+
+double ServoCurves::a_k1(size_t j) const {
+    if (j >= 3 || !(km[j] > 0) || !(vsat[j] > 0) || !(k1[j] > 0)) {
+        return NAN;
+    }
+    return std::sqrt(2.0 * km[j] * vsat[j]) * k1[j];
+}
+
+double ServoCurves::tip_velocity(size_t j, double e_in) const {
+    const double ak1 = a_k1(j);
+    if (!std::isfinite(ak1) || !(ro_in_per_rad > 0) || j >= 3 || !(k[j] > 0) ||
+        !std::isfinite(e_in)) {
+        return NAN;
+    }
+    const double mag = ro_in_per_rad * ak1 * std::sqrt(std::fabs(e_in) / ro_in_per_rad) / k[j];
+    return e_in < 0 ? -mag : mag;
+}
+
+bool ServoCurves::drawable() const {
+    for (size_t j = 0; j < 3; ++j) {
+        if (!std::isfinite(tip_velocity(j, 1.0))) {
+            return false;
+        }
+    }
+    return step_excitation;
+}
+
+ServoCurves servo_from_options_json(const std::string &options_json) {
+    ServoCurves c;
+    const nlohmann::json j = nlohmann::json::parse(options_json, nullptr, false);
+    if (!j.is_object()) {
+        return c;
+    }
+    const auto q16 = [](const nlohmann::json &fw, const char *key, std::array<double, 3> &out) {
+        const auto it = fw.find(key);
+        if (it == fw.end() || !it->is_array() || it->size() != 3) {
+            return;
+        }
+        for (size_t i = 0; i < 3; ++i) {
+            if ((*it)[i].is_number()) {
+                out[i] = (*it)[i].get<double>() / 65536.0;
+            }
+        }
+    };
+    const auto fw = j.find("firmware");
+    if (fw != j.end() && fw->is_object()) {
+        q16(*fw, "km_q16", c.km);
+        q16(*fw, "vsat_q16", c.vsat);
+        q16(*fw, "k1_q16", c.k1);
+        q16(*fw, "k_q16", c.k);
+    }
+    const auto str = [&j](const char *key) {
+        const auto it = j.find(key);
+        return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
+    };
+    c.step_excitation = str("excitation") == "step";
+    const auto ad = j.find("adapt_km");
+    c.adapt_km = ad != j.end() && ad->is_boolean() && ad->get<bool>();
+    const auto kin = j.find("kinematics");
+    if (kin != j.end() && kin->is_object() && kin->value("type", std::string()) == "cartesian") {
+        const auto ro = kin->find("ro_in_per_rad");
+        if (ro != kin->end() && ro->is_number()) {
+            c.ro_in_per_rad = ro->get<double>();
+        }
+    }
+    return c;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -5,11 +5,19 @@
 #include "pfr/report/decimate.hpp"
 
 #include <opencv2/imgproc.hpp>
+#if PFR_REPORT_FREETYPE
+#include <opencv2/freetype.hpp>
+#endif
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <limits>
+#include <mutex>
 
 namespace pfr::report {
 
@@ -81,6 +89,34 @@ void Axes::set_ylim(double lo, double hi) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Fonts
+
+std::string report_font_file(bool bold) {
+    static const std::array<std::string, 2> files = [] {
+        auto readable = [](const std::string &f) { return !f.empty() && std::ifstream(f).good(); };
+        std::array<std::string, 2> out;
+        const char *env = std::getenv("PFR_REPORT_FONT");
+        if (env != nullptr && *env != '\0') {
+            out[0] = readable(env) ? env : std::string(); // as told, or none: no silent fallback
+            out[1] = out[0];
+            return out;
+        }
+        for (const char *dir : {"/usr/share/fonts/truetype/dejavu/", "/usr/share/fonts/dejavu/",
+                                "/usr/share/fonts/TTF/", "/usr/share/fonts/dejavu-sans-fonts/",
+                                "/usr/local/share/fonts/"}) {
+            const std::string d(dir);
+            if (readable(d + "DejaVuSans.ttf")) {
+                out[0] = d + "DejaVuSans.ttf";
+                out[1] = readable(d + "DejaVuSans-Bold.ttf") ? d + "DejaVuSans-Bold.ttf" : out[0];
+                break;
+            }
+        }
+        return out;
+    }();
+    return files[bold ? 1 : 0];
+}
+
+// ---------------------------------------------------------------------------------------------
 // Drawing helpers
 
 namespace {
@@ -88,11 +124,19 @@ namespace {
 constexpr int kShift = 4; // sub-pixel bits for OpenCV drawing
 constexpr double kOne = 1 << kShift;
 
+// Text is set in DejaVu Sans through OpenCV's freetype module (so +-, mu, subscripts and the
+// minus sign render), else in OpenCV's Hershey font. `scale` is Hershey's (cv::putText's
+// fontScale); a TrueType face gets the pixel height that gives about the same cap height.
 struct Font {
     int face = cv::FONT_HERSHEY_SIMPLEX;
     double scale = 1.0;
     int thick = 2;
+    bool bold = false; // titles (Hershey: the heavier DUPLEX face)
 };
+
+// Em height in pixels of a TrueType face set at Hershey scale 1: DejaVu's cap height is 0.73 em,
+// Hershey simplex's about 22 px at scale 1.
+constexpr double kTrueTypePxPerScale = 30.0;
 
 // Sizes for a figure at ui scale s. At 1600 x 1000 the smallest text (the note) is 15 px high and
 // every stroke is 2 px: still legible when the PNG is shown at half size.
@@ -104,8 +148,93 @@ Fonts fonts_for(double s) {
     const int t = std::max(1, static_cast<int>(std::lround(2.0 * s)));
     const int simplex = cv::FONT_HERSHEY_SIMPLEX;
     const int duplex = cv::FONT_HERSHEY_DUPLEX;
-    return {{simplex, 0.85 * s, t}, {simplex, 0.9 * s, t}, {duplex, 0.95 * s, t},
-            {duplex, 1.25 * s, t},  {simplex, 0.8 * s, t}, {simplex, 0.72 * s, t}};
+    return {{simplex, 0.85 * s, t},      {simplex, 0.9 * s, t}, {duplex, 0.95 * s, t, true},
+            {duplex, 1.25 * s, t, true}, {simplex, 0.8 * s, t}, {simplex, 0.72 * s, t}};
+}
+
+// The TrueType faces of this thread (FreeType's library object must not be shared between the
+// threads render_all draws figures on), or null when there is no font file or no freetype.
+#if PFR_REPORT_FREETYPE
+struct TrueType {
+    cv::Ptr<cv::freetype::FreeType2> regular;
+    cv::Ptr<cv::freetype::FreeType2> bold;
+};
+
+cv::Ptr<cv::freetype::FreeType2> load_face(const std::string &file) {
+    if (file.empty()) {
+        return {};
+    }
+    try {
+        cv::Ptr<cv::freetype::FreeType2> ft = cv::freetype::createFreeType2();
+        ft->loadFontData(file, 0);
+        return ft;
+    } catch (const cv::Exception &) {
+        return {};
+    }
+}
+
+const TrueType *truetype() {
+    thread_local const TrueType faces = [] {
+        TrueType t;
+        t.regular = load_face(report_font_file(false));
+        t.bold = t.regular ? load_face(report_font_file(true)) : nullptr;
+        if (!t.bold) {
+            t.bold = t.regular;
+        }
+        return t;
+    }();
+    if (!faces.regular) {
+        static std::once_flag warned;
+        std::call_once(warned, [] {
+            std::fprintf(stderr,
+                         "pfr report: warning: no usable TrueType font (DejaVuSans.ttf; package "
+                         "fonts-dejavu-core), figures use OpenCV's Hershey font\n");
+        });
+        return nullptr;
+    }
+    return &faces;
+}
+#endif
+
+int truetype_px(const Font &f) {
+    return std::max(6, static_cast<int>(std::lround(f.scale * kTrueTypePxPerScale)));
+}
+
+// What the Hershey font can show of s: its ASCII, with the few symbols the figures use spelt out.
+std::string hershey_text(const std::string &s) {
+    static const std::pair<const char *, const char *> kSubst[] = {
+        {"\u00b1", "+/-"}, {"\u00b5", "u"},    {"\u03bc", "u"},  {"\u2212", "-"},
+        {"\u00b7", "*"},   {"\u221a", "sqrt"}, {"\u2080", "0"},  {"\u2081", "1"},
+        {"\u2082", "2"},   {"\u2083", "3"},    {"\u00b2", "^2"}, {"\u2032", "'"},
+        {"\u00bd", "1/2"}, {"\u2013", "-"},    {"\u2014", "-"},  {"\u00b0", " deg"}};
+    std::string out;
+    for (size_t i = 0; i < s.size();) {
+        bool done = false;
+        for (const auto &[from, to] : kSubst) {
+            const size_t n = std::strlen(from);
+            if (s.compare(i, n, from) == 0) {
+                out += to;
+                i += n;
+                done = true;
+                break;
+            }
+        }
+        if (done) {
+            continue;
+        }
+        const auto c = static_cast<unsigned char>(s[i]);
+        if (c < 0x80) {
+            out += s[i];
+            ++i;
+        } else { // another non-ASCII character: skip its bytes, show '?'
+            ++i;
+            while (i < s.size() && (static_cast<unsigned char>(s[i]) & 0xC0) == 0x80) {
+                ++i;
+            }
+            out += '?';
+        }
+    }
+    return out;
 }
 
 struct TextBox {
@@ -120,8 +249,27 @@ TextBox measure(const Font &f, const std::string &s) {
         return {};
     }
     int base = 0;
-    const cv::Size sz = cv::getTextSize(s, f.face, f.scale, f.thick, &base);
+#if PFR_REPORT_FREETYPE
+    if (const TrueType *tt = truetype()) {
+        const cv::Size sz =
+            (f.bold ? tt->bold : tt->regular)->getTextSize(s, truetype_px(f), -1, &base);
+        return {sz.width, sz.height, base};
+    }
+#endif
+    const cv::Size sz = cv::getTextSize(hershey_text(s), f.face, f.scale, f.thick, &base);
     return {sz.width, sz.height, base};
+}
+
+// s drawn with its baseline starting at `org`, in colour c (3-channel 8-bit image).
+void put_text(cv::Mat &img, const std::string &s, cv::Point org, const Font &f, cv::Scalar c) {
+#if PFR_REPORT_FREETYPE
+    if (const TrueType *tt = truetype()) {
+        (f.bold ? tt->bold : tt->regular)
+            ->putText(img, s, org, truetype_px(f), c, -1, cv::LINE_AA, true);
+        return;
+    }
+#endif
+    cv::putText(img, hershey_text(s), org, f.face, f.scale, c, f.thick, cv::LINE_AA);
 }
 
 // Text with its anchor at p; VAlign::bottom puts the lowest descender on p.y.
@@ -145,9 +293,8 @@ void draw_text(cv::Mat &img, const std::string &s, cv::Point2d p, const Font &f,
     } else {
         y -= b.base;
     }
-    cv::putText(img, s,
-                cv::Point(static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y))),
-                f.face, f.scale, to_bgr(c), f.thick, cv::LINE_AA);
+    put_text(img, s, cv::Point(static_cast<int>(std::lround(x)), static_cast<int>(std::lround(y))),
+             f, to_bgr(c));
 }
 
 // dst = dst + (c - dst) * mask / 255, mask placed with its top-left at tl (clipped to dst).
@@ -176,9 +323,11 @@ void draw_text_vertical(cv::Mat &img, const std::string &s, cv::Point2d p, const
     }
     const TextBox b = measure(f, s);
     const int pad = 2;
-    cv::Mat mask(b.total() + 2 * pad, b.w + 2 * pad, CV_8UC1, cv::Scalar(0));
-    cv::putText(mask, s, cv::Point(pad, pad + b.h), f.face, f.scale, cv::Scalar(255), f.thick,
-                cv::LINE_AA);
+    // White on black in three channels (what the freetype module draws into), then one of them.
+    cv::Mat text(b.total() + 2 * pad, b.w + 2 * pad, CV_8UC3, cv::Scalar(0, 0, 0));
+    put_text(text, s, cv::Point(pad, pad + b.h), f, cv::Scalar(255, 255, 255));
+    cv::Mat mask;
+    cv::extractChannel(text, mask, 0);
     cv::Mat rot;
     cv::rotate(mask, rot, cv::ROTATE_90_COUNTERCLOCKWISE);
     const cv::Point tl(static_cast<int>(std::lround(p.x - rot.cols / 2.0)),
@@ -497,6 +646,73 @@ void draw_legend(cv::Mat &img, const LegendBox &b, cv::Point tl, const Fonts &f,
     }
 }
 
+// The data pixels (lines at their width, markers at their size; 8-connected, no anti-aliasing)
+// of the panel's series under the mapping m, as a mask of the plot area.
+cv::Mat data_mask(const Axes &ax, const Mapping &m, double s) {
+    cv::Mat mask(m.area.size(), CV_8UC1, cv::Scalar(0));
+    for (const Series &sr : ax.series()) {
+        std::vector<double> xs = sr.x;
+        if (sr.span_x) {
+            xs = {m.x.lo, m.x.hi};
+        }
+        const size_t n = std::min(xs.size(), sr.y.size());
+        std::vector<std::vector<cv::Point>> runs(1);
+        for (size_t i = 0; i < n; ++i) {
+            const double px = m.px(xs[i]) - m.area.x;
+            const double py = m.py(sr.y[i]) - m.area.y;
+            // Far outside: not drawn (and no integer overflow).
+            if (!std::isfinite(px) || !std::isfinite(py) || std::fabs(px) > 1e6 ||
+                std::fabs(py) > 1e6) {
+                if (!runs.back().empty()) {
+                    runs.emplace_back();
+                }
+                continue;
+            }
+            const cv::Point q(static_cast<int>(std::lround(px)), static_cast<int>(std::lround(py)));
+            if (runs.back().empty() || runs.back().back() != q) {
+                runs.back().push_back(q);
+            }
+        }
+        for (const auto &r : runs) {
+            if (r.empty()) {
+                continue;
+            }
+            if (sr.style.line) {
+                if (r.size() == 1) {
+                    cv::circle(mask, r[0], line_px(sr.style.width, s) / 2, cv::Scalar(255),
+                               cv::FILLED, cv::LINE_8);
+                } else {
+                    cv::polylines(mask, r, false, cv::Scalar(255), line_px(sr.style.width, s),
+                                  cv::LINE_8);
+                }
+            }
+            if (sr.style.marker != Marker::none) {
+                const int rad =
+                    std::max(1, static_cast<int>(std::lround(0.5 * sr.style.marker_size * s)));
+                for (const cv::Point &q : r) {
+                    cv::circle(mask, q, rad, cv::Scalar(255), cv::FILLED, cv::LINE_8);
+                }
+            }
+        }
+    }
+    return mask;
+}
+
+// The fewest data pixels a legend of box b would cover in any of the four inside corners (margin
+// mg from the frame).
+int least_corner_coverage(const Axes &ax, const Mapping &m, const LegendBox &b, int mg, double s) {
+    const cv::Mat mask = data_mask(ax, m, s);
+    const cv::Rect whole(0, 0, mask.cols, mask.rows);
+    int best = std::numeric_limits<int>::max();
+    for (const cv::Point &c : {cv::Point(mask.cols - mg - b.w, mg), cv::Point(mg, mg),
+                               cv::Point(mask.cols - mg - b.w, mask.rows - mg - b.h),
+                               cv::Point(mg, mask.rows - mg - b.h)}) {
+        const cv::Rect r = cv::Rect(c, cv::Size(b.w, b.h)) & whole;
+        best = std::min(best, r.area() > 0 ? cv::countNonZero(mask(r)) : 0);
+    }
+    return best;
+}
+
 struct Finite {
     double lo = INFINITY;
     double hi = -INFINITY;
@@ -530,6 +746,14 @@ void append_number(std::string &out, double v) {
 }
 
 } // namespace
+
+bool truetype_text() {
+#if PFR_REPORT_FREETYPE
+    return truetype() != nullptr;
+#else
+    return false;
+#endif
+}
 
 // ---------------------------------------------------------------------------------------------
 // Figure
@@ -699,17 +923,41 @@ void Figure::render(cv::Mat &img) {
     }
     // Panels in one column share left/right margins and in one row top/bottom margins, so that
     // stacked panels line up.
-    for (Panel &p : panels) {
-        for (const Panel &q : panels) {
-            if (q.ax->col_ == p.ax->col_) {
-                p.ml = std::max(p.ml, q.ml);
-                p.mr = std::max(p.mr, q.mr);
-            }
-            if (q.ax->row_ == p.ax->row_) {
-                p.mt = std::max(p.mt, q.mt);
-                p.mb = std::max(p.mb, q.mb);
+    auto share_margins = [&panels] {
+        for (Panel &p : panels) {
+            for (const Panel &q : panels) {
+                if (q.ax->col_ == p.ax->col_) {
+                    p.ml = std::max(p.ml, q.ml);
+                    p.mr = std::max(p.mr, q.mr);
+                }
+                if (q.ax->row_ == p.ax->row_) {
+                    p.mt = std::max(p.mt, q.mt);
+                    p.mb = std::max(p.mb, q.mb);
+                }
             }
         }
+    };
+    share_margins();
+    // LegendLoc::best on a panel whose every inside corner would cover data: the legend goes
+    // outside on the right (the column's panels shrink alike, so they stay aligned).
+    bool moved = false;
+    for (Panel &p : panels) {
+        const Axes &ax = *p.ax;
+        if (ax.legend_ != LegendLoc::best || ax.equal_ || p.legend.entries.empty()) {
+            continue;
+        }
+        const cv::Rect area(p.cell.x + p.ml, p.cell.y + p.mt,
+                            std::max(10, p.cell.width - p.ml - p.mr),
+                            std::max(10, p.cell.height - p.mt - p.mb));
+        const Mapping m{area, p.xr, p.yr};
+        if (least_corner_coverage(ax, m, p.legend, S(12), s) > 0) {
+            p.legend_outside = true;
+            p.mr = std::max(p.mr, p.legend.w + S(16) + frame_w);
+            moved = true;
+        }
+    }
+    if (moved) {
+        share_margins();
     }
 
     for (Panel &p : panels) {
@@ -735,6 +983,7 @@ void Figure::render(cv::Mat &img) {
         // A figure too small for its grid: keep what fits, skip a panel that does not.
         area &= cv::Rect(0, 0, width_, height_);
         ax.mapping_ = Mapping{area, p.xr, p.yr};
+        ax.legend_rect_ = cv::Rect();
         const Mapping &m = ax.mapping_;
         if (area.width < 2 || area.height < 2) {
             continue;
@@ -900,6 +1149,7 @@ void Figure::render(cv::Mat &img) {
                 break;
             }
             draw_legend(img, lb, at, f, s);
+            ax.legend_rect_ = cv::Rect(at, cv::Size(lb.w, lb.h));
         }
     }
 }

@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "pfr/report/render.hpp"
 
+#include "pfr/common/atomic_write.hpp"
+
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
@@ -19,23 +21,10 @@ ReportError::ReportError(std::string path, const std::string &reason)
     : std::runtime_error(path + ": " + reason), path_(std::move(path)) {}
 
 void write_file_atomic(const std::string &path, const void *data, size_t size) {
-    const std::string tmp = path + ".tmp";
-    std::FILE *f = std::fopen(tmp.c_str(), "wb");
-    if (f == nullptr) {
-        throw ReportError(path, std::string("cannot write: ") + std::strerror(errno));
-    }
-    const bool wrote = size == 0 || std::fwrite(data, 1, size, f) == size;
-    const int err_write = errno;
-    const bool closed = std::fclose(f) == 0;
-    if (!wrote || !closed) {
-        const int e = !wrote ? err_write : errno;
-        std::remove(tmp.c_str());
-        throw ReportError(path, std::string("cannot write: ") + std::strerror(e));
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        const int e = errno;
-        std::remove(tmp.c_str());
-        throw ReportError(path, std::string("cannot rename temporary file: ") + std::strerror(e));
+    try {
+        pfr::io::write_file_atomic(path, data, size, ".tmp");
+    } catch (const pfr::io::WriteError &e) {
+        throw ReportError(e.path(), e.reason());
     }
 }
 

@@ -122,6 +122,12 @@ struct Spherical {
 // int32 downstream.
 inline constexpr std::size_t kMaxPointsLimit = 10000000;
 
+// Limits on a path file's [constants]: at most kMaxConstants of them, each name an identifier
+// ([A-Za-z_][A-Za-z0-9_]*) of at most kMaxConstantNameLength characters. They resolve in time
+// linear in their number (each expression evaluated once, after the constants it uses).
+inline constexpr std::size_t kMaxConstants = 10000;
+inline constexpr std::size_t kMaxConstantNameLength = 64;
+
 struct PathSpec {
     std::string name;        // shipped name or file stem
     std::string description; // one line

@@ -56,6 +56,22 @@ inline constexpr Color kFrame{68, 68, 68};
 inline constexpr Color kGrid{226, 226, 226};
 inline constexpr Color kMuted{150, 150, 150};
 
+// c moved toward white by f (0: c, 1: white): the faint colour of raw data under its mean.
+constexpr Color lighten(Color c, double f) {
+    auto m = [f](uint8_t v) { return static_cast<uint8_t>(v + (255 - v) * f + 0.5); };
+    return {m(c.r), m(c.g), m(c.b)};
+}
+
+// The TrueType font file figure text is set in (DejaVu Sans; bold: DejaVu Sans Bold, else the
+// regular face): $PFR_REPORT_FONT when set (then that file or none), else the first found of
+// Debian's /usr/share/fonts/truetype/dejavu/ (package fonts-dejavu-core) and the other usual
+// places. Empty when there is none: figures then use OpenCV's Hershey font, which spells the
+// symbols out ("+/-" for the plus-minus sign), after one warning on stderr.
+std::string report_font_file(bool bold = false);
+// True when figure text is set in a TrueType face (the freetype module was built in and a font
+// file loads).
+bool truetype_text();
+
 enum class Dash { solid, dashed, dotted };
 enum class Marker { none, circle, square, diamond, triangle, cross };
 
@@ -86,8 +102,9 @@ struct Label {
 };
 
 // Where the legend goes. best: outside on the right when an equal-scale panel leaves room there,
-// otherwise the inside corner that covers the fewest drawn data pixels (ties: upper right, upper
-// left, lower right, lower left).
+// or when every inside corner would cover data (the frame then narrows to make room; panels of
+// the same column narrow alike), otherwise the inside corner that covers the fewest drawn data
+// pixels (ties: upper right, upper left, lower right, lower left).
 enum class LegendLoc {
     best,
     upper_right,
@@ -174,6 +191,8 @@ class Axes {
     const Mapping &mapping() const { return mapping_; }
     const Ticks &x_ticks() const { return xticks_; }
     const Ticks &y_ticks() const { return yticks_; }
+    // Where the panel's legend was drawn, image pixels (empty: none). Valid after render().
+    const cv::Rect &legend_rect() const { return legend_rect_; }
 
   private:
     friend class Figure;
@@ -188,6 +207,7 @@ class Axes {
     int row_ = 0, col_ = 0;
     Mapping mapping_;
     Ticks xticks_, yticks_;
+    cv::Rect legend_rect_;
 };
 
 // A figure: a title, a grid of panels, an optional footnote; renders to a BGR image.

@@ -23,7 +23,8 @@ class ReportError : public std::runtime_error {
 };
 
 // Writes data to `path` via `path + ".tmp"` and a rename, so `path` is either the old file or the
-// complete new one, never half-written. Throws ReportError (the temporary is removed).
+// complete new one, never half-written; a device or FIFO is written through, a symbolic link's
+// target replaced (pfr::io::write_file_atomic). Throws ReportError (the temporary is removed).
 void write_file_atomic(const std::string &path, const void *data, size_t size);
 void write_file_atomic(const std::string &path, const std::string &text);
 
