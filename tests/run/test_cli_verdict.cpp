@@ -11,7 +11,13 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <chrono>
+#include <csignal>
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -89,6 +95,147 @@ nlohmann::json read_json(const std::string &path) {
         return nlohmann::json::object();
     }
     return j;
+}
+
+extern "C" char **environ;
+
+// Starts `pfr ARGS...` (stdout and stderr to files in tmp); returns its pid.
+pid_t start_pfr(const std::vector<std::string> &args, const TempDir &tmp) {
+    std::vector<std::string> words = {kPfr};
+    words.insert(words.end(), args.begin(), args.end());
+    std::vector<char *> argv;
+    for (auto &w : words) {
+        argv.push_back(w.data());
+    }
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    const std::string out = tmp / "stdout", err = tmp / "stderr";
+    posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t pid = -1;
+    const int rc = posix_spawn(&pid, kPfr.c_str(), &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    return rc == 0 ? pid : -1;
+}
+
+// Waits until FILE holds at least `bytes` (the run is well under way), up to 60 s.
+bool wait_for_size(const std::string &file, std::uintmax_t bytes) {
+    for (int i = 0; i < 6000; i++) {
+        std::error_code ec;
+        if (fs::exists(file, ec) && fs::file_size(file, ec) >= bytes) {
+            return true;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
+}
+
+int exit_status_of(pid_t pid) {
+    int st = 0;
+    if (waitpid(pid, &st, 0) != pid) {
+        return -1;
+    }
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+// Starts a run long enough to interrupt (the circle at 0.1 s per point: 50 s simulated, 1 M
+// ticks) into tmp/run and waits until its log holds 1 MB; its pid, or -1.
+pid_t start_long_run(const TempDir &tmp) {
+    const pid_t pid = start_pfr({"run", "circle", "--method", "velocity", "--interval", "0.1",
+                                 "--no-report", "--out", tmp / "run"},
+                                tmp);
+    if (pid > 0 && !wait_for_size(tmp / "run/run.lcmlog.part", 1u << 20)) {
+        kill(pid, SIGKILL);
+        exit_status_of(pid);
+        return -1;
+    }
+    return pid;
+}
+
+// GIVEN a SIL run under way WHEN it gets SIGINT (as from Ctrl-C) THEN it stops between ticks:
+// exit 130, the log closed (run.lcmlog, no .part) and readable, the summary written with
+// outcome interrupted and a failed verdict naming it.
+TEST(RunInterruptCli, SigintStopsCleanlyWithExit130AndAClosedLog) {
+    TempDir tmp;
+    const pid_t pid = start_long_run(tmp);
+    ASSERT_GT(pid, 0) << slurp(tmp / "stderr");
+    kill(pid, SIGINT);
+    EXPECT_EQ(exit_status_of(pid), 130) << slurp(tmp / "stderr");
+    EXPECT_TRUE(fs::exists(tmp / "run/run.lcmlog"));
+    EXPECT_FALSE(fs::exists(tmp / "run/run.lcmlog.part"));
+    const auto s = read_json(tmp / "run/summary.json");
+    EXPECT_EQ(s.value("outcome", std::string()), "interrupted");
+    EXPECT_EQ(s.value("message", std::string()), "interrupted by SIGINT");
+    EXPECT_EQ(s["verdict"].value("result", std::string()), "fail");
+    EXPECT_GT(s.value("ticks", 0), 1000);
+    EXPECT_LT(s.value("ticks", 0), 1000000);
+    EXPECT_NE(slurp(tmp / "stderr").find("interrupted"), std::string::npos);
+    const Result r = pfr({"report", tmp / "run", "--out", tmp / "rep"}, tmp);
+    EXPECT_EQ(r.status, 0) << r.out << r.err;
+}
+
+// GIVEN a run killed outright (SIGKILL: no handler) THEN only run.lcmlog.part is left, and
+// `pfr report` on the run's directory reports what it holds as an interrupted run.
+TEST(RunInterruptCli, AKilledRunsPartLogIsReportedAsInterrupted) {
+    TempDir tmp;
+    const pid_t pid = start_long_run(tmp);
+    ASSERT_GT(pid, 0) << slurp(tmp / "stderr");
+    kill(pid, SIGKILL);
+    EXPECT_EQ(exit_status_of(pid), 128 + SIGKILL);
+    ASSERT_TRUE(fs::exists(tmp / "run/run.lcmlog.part"));
+    EXPECT_FALSE(fs::exists(tmp / "run/summary.json"));
+    const Result r = pfr({"report", tmp / "run", "--out", tmp / "rep"}, tmp);
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    const std::string html = slurp(tmp / "rep/index.html");
+    EXPECT_NE(html.find("interrupted"), std::string::npos);
+    EXPECT_NE(html.find("never closed"), std::string::npos);
+    EXPECT_TRUE(fs::exists(tmp / "rep/path_error.png"));
+}
+
+// GIVEN --json WHEN a run ends THEN stdout is exactly its summary.json (one JSON document, no
+// summary or verdict lines), for scripts.
+TEST(RunJsonCli, StdoutIsTheSummary) {
+    TempDir tmp;
+    const Result r = pfr({"run", "linear-1", "--json", "--no-report", "--out", tmp / "run"}, tmp);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto printed = nlohmann::json::parse(r.out, nullptr, false);
+    ASSERT_TRUE(printed.is_object()) << r.out;
+    EXPECT_EQ(printed, read_json(tmp / "run/summary.json"));
+    EXPECT_EQ(printed["verdict"]["result"], "pass");
+}
+
+// GIVEN a SIL run WHEN its summary and report are read THEN they say which build ran it
+// (the version `pfr --version` prints), when (UTC, ISO 8601), where (host) and how (the command
+// line as typed), and carry the servo gains and motor parameters in their units; index.html
+// lists the provenance before the configuration rows.
+TEST(RunProvenanceCli, SummaryAndReportNameBuildDateHostCommand) {
+    TempDir tmp;
+    const Result v = pfr({"--version"}, tmp);
+    ASSERT_EQ(v.status, 0);
+    const Result r = pfr({"run", "linear-1", "--out", tmp / "run", "-q"}, tmp);
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    const auto s = read_json(tmp / "run/summary.json");
+    const auto p = s["config"]["provenance"];
+    const std::string version = p.value("pfr_version", std::string("?"));
+    EXPECT_NE(v.out.find(version), std::string::npos) << v.out << " vs " << version;
+    const std::string date = p.value("date_utc", std::string());
+    ASSERT_EQ(date.size(), 20u) << date; // 2026-12-16T10:46:35Z
+    EXPECT_EQ(date[4], '-');
+    EXPECT_EQ(date[10], 'T');
+    EXPECT_EQ(date.back(), 'Z');
+    EXPECT_FALSE(p.value("host", std::string()).empty());
+    EXPECT_EQ(p.value("command_line", std::string()),
+              kPfr + " run linear-1 --out " + tmp / "run" + " -q");
+    EXPECT_EQ(s["config"]["servo"]["k1"], nlohmann::json::array({0.6, 0.6, 0.6}));
+    EXPECT_EQ(s["config"]["motors"]["r_ohm"], nlohmann::json::array({0.91, 0.91, 0.91}));
+    const std::string html = slurp(tmp / "run/index.html");
+    const auto at_version = html.find("pfr_version");
+    const auto at_config = html.find("config.");
+    ASSERT_NE(at_version, std::string::npos);
+    ASSERT_NE(at_config, std::string::npos);
+    EXPECT_LT(at_version, at_config);
+    EXPECT_NE(html.find(date), std::string::npos);
 }
 
 // GIVEN the demo circle in SIL (position method, STEP, the thesis' VALMIN), WHEN it runs with

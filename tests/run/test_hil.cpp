@@ -271,6 +271,17 @@ TEST_P(RunHilAgreement, SilAndHilGiveSameCommandHash) {
     const auto hs = sil.value("command_hash", std::string("sil?"));
     const auto hh = hil.value("command_hash", std::string("hil?"));
     EXPECT_EQ(hs, hh);
+    // Provenance: the log records the pfr run command (not pfr-plant's), and HIL's summary the
+    // link's counters from the plant node.
+    const auto prov = hil["config"]["provenance"];
+    const auto cl = prov.value("command_line", std::string());
+    EXPECT_NE(cl.find(" run " + c.path), std::string::npos) << cl;
+    EXPECT_EQ(cl.find("pfr-plant"), std::string::npos) << cl;
+    ASSERT_TRUE(hil.contains("link")) << hil.dump(2);
+    // Counted, not asserted zero: a loaded machine makes the plant re-request now and then.
+    EXPECT_GE(hil["link"].value("rerequests", -1), 0) << hil["link"].dump();
+    EXPECT_TRUE(hil["link"].contains("stale_commands")) << hil["link"].dump();
+    EXPECT_FALSE(sil.contains("link"));
     std::printf("%s %s: sil %s (%.2f s), hil %s (%.2f s), %llu ticks\n", c.path.c_str(),
                 joined(c.opts).c_str(), hs.c_str(), t_sil, hh.c_str(), t_hil,
                 static_cast<unsigned long long>(hil.value("ticks", 0ull)));
@@ -489,6 +500,46 @@ TEST(RunHilFaults, KillPfrRunItsMcuEnds) {
     // pfr-plant then loses its MCU and ends by itself.
 }
 
+// GIVEN `pfr run --mode hil` under way, WHEN SIGINT reaches pfr run alone (kill PID: it forwards
+// it to its plant) or its whole process group (kill -PGID, as Ctrl-C does: pfr run, pfr-plant and
+// pfr-mcu each get one, the plant a second one forwarded), THEN the run stops cleanly: exit 130,
+// the plant's log closed and readable, summary.json and plant.json with outcome interrupted,
+// and its pfr-mcu gone.
+TEST(RunHilFaults, SigintStopsTheRunCleanly) {
+    pfr::run::enter_private_netns();
+    for (const bool group : {false, true}) {
+        SCOPED_TRACE(group ? "SIGINT to the process group" : "SIGINT to pfr run alone");
+        TempDir tmp;
+        const std::string out = tmp / "out";
+        // setsid: the run is its own process group, as a shell's job is.
+        auto run_proc = spawn("/usr/bin/setsid",
+                              {kPfr, "run", "circle", "--method", "velocity", "--interval", "0.1",
+                               "--mode", "hil", "--no-report", "--out", out},
+                              tmp / "run.err");
+        std::vector<pid_t> mcu;
+        for (int i = 0; i < 200 && (mcu.empty() || !fs::exists(out + "/run.lcmlog.part")); i++) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+            mcu = children_named(run_proc->pid(), "pfr-mcu");
+        }
+        ASSERT_EQ(mcu.size(), 1u);
+        ASSERT_TRUE(wait_running(out + "/run.lcmlog.part", *run_proc));
+        ASSERT_EQ(kill(group ? -run_proc->pid() : run_proc->pid(), SIGINT), 0);
+        const int rc = wait_for(*run_proc, 10.0);
+        EXPECT_EQ(rc, 130) << slurp(tmp / "run.err");
+        EXPECT_TRUE(fs::exists(out + "/run.lcmlog"));
+        EXPECT_FALSE(fs::exists(out + "/run.lcmlog.part"));
+        const auto sum = read_json(out + "/summary.json");
+        EXPECT_EQ(sum.value("outcome", std::string()), "interrupted") << sum.dump(2);
+        EXPECT_EQ(read_json(out + "/plant.json").value("outcome", std::string()), "interrupted");
+        EXPECT_GT(sum.value("ticks", 0ull), 0ull);
+        const auto t0 = Clock::now();
+        while (running(mcu[0]) && secs_since(t0) < 5.0) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+        EXPECT_FALSE(running(mcu[0]));
+    }
+}
+
 // GIVEN pfr-mcu (--watchdog-ms 200) and pfr-plant running the circle, WHEN pfr-plant is
 // SIGKILLed mid-run, THEN within the watchdog time (asserted 1 s) pfr-mcu says "watchdog" on
 // stderr and publishes a command with 0 V on every joint, state fault (3), fault EXTERNAL (5);
@@ -647,6 +698,78 @@ TEST(RunHilFaults, MalformedMessagesCountedAndIgnored) {
                 sil.value("command_hash", std::string()).c_str(),
                 hil.value("command_hash", std::string()).c_str(), mcu_rejected, statuses,
                 pj.value("rejected", 0));
+}
+
+// GIVEN lcm-logger recording the bus (inside the run's namespace) WHEN a HIL run goes by THEN
+// the recording is a whole pfr log: PFR_RUN_INFO and every tick's PFR_TRUTH are published beside
+// the MCU's commands, so reading it gives the plant's own log's ticks, command hash, waypoint order
+// and summary figures (every tick the recording holds is the plant's, field for field; a tick
+// UDP lost on the way to the logger is counted and named in the verdict's warnings), and
+// `pfr report` renders it.
+TEST(RunHilLcm, AnLcmLoggerRecordingIsAPfrLog) {
+    pfr::run::enter_private_netns();
+    TempDir tmp;
+    const std::string url = "udpm://239.255.76.67:7667?ttl=0"; // LCM's default, in this namespace
+    // A 4 MB socket buffer: with the kernel default (208 KB) the logger, which writes to disk,
+    // lost ~0.3 % of the messages of a 12 k-tick run here.
+    auto logger =
+        spawn("/usr/bin/lcm-logger",
+              {"-q", "-f", "--lcm-url=" + url + "&recv_buf_size=4194304", tmp / "bus.lcmlog"});
+    sleep_ms(300); // subscribed before the run starts
+    const std::string cmd = shell_quote(kPfr) + " run linear-1 --mode hil --lcm-url " +
+                            shell_quote(url) + " --no-report -q --out " + shell_quote(tmp / "run");
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    sleep_ms(300); // the last messages reach the logger
+    ASSERT_EQ(kill(logger->pid(), SIGINT), 0);
+    EXPECT_EQ(wait_for(*logger, 5.0), 0);
+    pfr::run::LogContents own, bus;
+    ASSERT_NO_THROW(own = pfr::run::read_log(tmp / "run/run.lcmlog"));
+    ASSERT_NO_THROW(bus = pfr::run::read_log(tmp / "bus.lcmlog"));
+    EXPECT_GT(own.ticks, 1000u);
+    EXPECT_EQ(own.gap_ticks, 0u);
+    // UDP can drop a datagram on the way to the logger (here ~0.3 % of a run's under load):
+    // such ticks are counted, and every tick the recording has is the plant's, field for field.
+    std::printf("recording: %llu of %llu ticks, %llu lost in transit to the logger\n",
+                static_cast<unsigned long long>(bus.trace.samples.size()),
+                static_cast<unsigned long long>(own.ticks),
+                static_cast<unsigned long long>(bus.gap_ticks));
+    EXPECT_EQ(bus.trace.samples.size() + bus.gap_ticks, own.ticks);
+    EXPECT_LT(bus.gap_ticks, own.ticks / 20);
+    std::size_t j = 0;
+    for (const auto &b : bus.trace.samples) {
+        while (j < own.trace.samples.size() && own.trace.samples[j].tick < b.tick) {
+            j++;
+        }
+        ASSERT_LT(j, own.trace.samples.size());
+        const auto &o = own.trace.samples[j];
+        ASSERT_EQ(o.tick, b.tick);
+        ASSERT_EQ(o.volt, b.volt) << b.tick;
+        ASSERT_EQ(o.tip_in, b.tip_in) << b.tick;
+        ASSERT_EQ(o.ref_q, b.ref_q) << b.tick;
+    }
+    pfr::run::RunMeta meta;
+    meta.mode = "hil";
+    meta.outcome = "done";
+    const auto a = pfr::run::make_summary(own, meta);
+    const auto b = pfr::run::make_summary(bus, meta);
+    if (bus.gap_ticks == 0) { // a whole recording: the same run
+        EXPECT_EQ(bus.command_hash, own.command_hash);
+        EXPECT_EQ(bus.done_order, own.done_order);
+        for (const char *k :
+             {"peak_path_error_in", "peak_path_distance_in", "rms_path_distance_in",
+              "completion_time_s", "every_waypoint_once_in_order", "command_hash"}) {
+            EXPECT_EQ(a[k], b[k]) << k;
+        }
+    } else {
+        EXPECT_EQ(b.value("log_gap_ticks", 0ull), bus.gap_ticks);
+        EXPECT_FALSE(b["verdict"]["warnings"].empty());
+    }
+    const auto sum = read_json(tmp / "run/summary.json");
+    EXPECT_EQ(a["command_hash"], sum["command_hash"]);
+    const std::string rep = shell_quote(kPfr) + " report " + shell_quote(tmp / "bus.lcmlog") +
+                            " --out " + shell_quote(tmp / "rep") + " >/dev/null";
+    EXPECT_EQ(std::system(rep.c_str()), 0);
+    EXPECT_TRUE(fs::exists(tmp / "rep/index.html"));
 }
 
 // GIVEN one long-lived pfr-mcu (as on a second machine with --lcm-url) and a finished run,

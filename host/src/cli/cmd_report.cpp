@@ -23,7 +23,10 @@ const bool registered = pfr::cli::add_command("report", [](CLI::App &app) {
     auto *sub = app.add_subcommand(
         "report", "Render a run's report (PNG figures, CSV of the plotted series, index.html "
                   "with the run's summary) from its LCM log");
-    sub->add_option("LOG", a->log, "run.lcmlog of a pfr run, or the run's directory")->required();
+    sub->add_option("LOG", a->log,
+                    "run.lcmlog of a pfr run (or run.lcmlog.part of one that was killed: reported "
+                    "as interrupted), or the run's directory")
+        ->required();
     sub->add_option("--out", a->out, "output directory (default: the log's directory)");
     sub->add_option("--tolerance", a->tolerance_mil,
                     "the verdict's tolerance on the path error at waypoint advances, per axis, "
@@ -40,7 +43,11 @@ const bool registered = pfr::cli::add_command("report", [](CLI::App &app) {
         {
             std::error_code ec; // a run directory stands for its run.lcmlog
             if (std::filesystem::is_directory(a->log, ec)) {
-                a->log = (std::filesystem::path(a->log) / "run.lcmlog").string();
+                const auto dir = std::filesystem::path(a->log);
+                // A run killed before it closed its log left only run.lcmlog.part.
+                const bool whole = std::filesystem::exists(dir / "run.lcmlog", ec) ||
+                                   !std::filesystem::exists(dir / "run.lcmlog.part", ec);
+                a->log = (dir / (whole ? "run.lcmlog" : "run.lcmlog.part")).string();
             }
         }
         pfr::run::LogContents log;
@@ -65,6 +72,11 @@ const bool registered = pfr::cli::add_command("report", [](CLI::App &app) {
         pfr::run::RunMeta meta;
         meta.mode = log.info.mode;
         meta.outcome = log.final_state == "done" ? "done" : log.final_state;
+        if (!log.complete) {
+            meta.outcome = "interrupted";
+            meta.message = "the log was never closed (" + a->log +
+                           "): the run was killed or is still going; this is what it holds";
+        }
         meta.tolerance_mil = a->tolerance_mil;
         const auto slash = a->log.rfind('/');
         const std::string log_dir =

@@ -29,6 +29,7 @@ struct Args {
     bool quiet = false;
     bool no_report = false;
     bool check = false;
+    bool json = false;
     double tolerance_mil = pfr::run::kDefaultToleranceMil;
     std::vector<std::string> see_also;
 };
@@ -81,7 +82,9 @@ pfr::run::RunMeta run_hil(const pfr::run::RunArgs &a) {
     }
     pfr::run::Child mcu(dir + (pil ? "/pfr-pil" : "/pfr-mcu"), mcu_args);
     pfr::run::Child plant(dir + "/pfr-plant", pfr::run::plant_node_argv(a));
+    pfr::run::forward_stop_to(plant.pid()); // kill -INT of pfr run alone stops the plant too
     const int rc = plant.wait();
+    pfr::run::forward_stop_to(0);
     mcu.terminate();
     nlohmann::json pj;
     std::ifstream f(a.out + "/plant.json");
@@ -102,6 +105,13 @@ pfr::run::RunMeta run_hil(const pfr::run::RunArgs &a) {
     if (pil) {
         meta.bridge = pfr::run::read_bridge_stats(pil_stats); // written when pfr-pil ended
     }
+    meta.link = nlohmann::json::object();
+    for (const char *k : {"rerequests", "missed_deadlines", "dropped", "duplicated", "rejected",
+                          "stale_commands", "chunk_retransmits"}) {
+        if (pj.contains(k)) {
+            meta.link[k] = pj[k];
+        }
+    }
     return meta;
 }
 
@@ -115,7 +125,10 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
                "files are removed first).");
     sub->footer("Exit status: 0 the run completed (with --check: and its verdict is pass); 1 it "
                 "did not complete (outcome not done) or an error; 2 bad input (options, path, "
-                "robot, OUT not a pfr run's directory); 3 --check and the verdict is fail.");
+                "robot, OUT not a pfr run's directory); 3 --check and the verdict is fail; 130 "
+                "interrupted (SIGINT or SIGTERM: the run stops between ticks, its log is closed "
+                "and its summary written with outcome interrupted; a second signal ends it at "
+                "once).");
     pfr::run::add_run_options(sub, a->run);
     sub->add_option("--mode", a->mode,
                     "sil, hil, or pil (the Cortex-M3 image under QEMU through pfr-pil; needs "
@@ -124,6 +137,8 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         ->capture_default_str();
     pfr::run::add_hil_options(sub, a->run);
     sub->add_flag("-q,--quiet", a->quiet, "no summary line on stdout");
+    sub->add_flag("--json", a->json,
+                  "print summary.json on stdout instead of the summary and verdict lines");
     sub->add_flag("--no-report", a->no_report, "skip the figures (PNG) and index.html");
     sub->add_option("--tolerance", a->tolerance_mil,
                     "the verdict's tolerance on the path error at waypoint advances, per axis, "
@@ -143,6 +158,9 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
                 throw BadInput("--see-also: must be TEXT=HREF, not \"" + s + "\"");
             }
             links.emplace_back(s.substr(0, eq), s.substr(eq + 1));
+        }
+        if (a->run.command_line.empty()) {
+            a->run.command_line = pfr::run::invocation(); // provenance, in the log
         }
         pfr::run::RunSpec spec;
         try {
@@ -170,12 +188,15 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         if (a->mode == "pil" && sub->get_option("--max-rerequests")->count() == 0) {
             a->run.max_rerequests = 500;
         }
+        pfr::run::install_stop_handlers();
         auto meta = a->mode == "sil" ? run_sil(a->run, spec) : run_hil(a->run);
         meta.tolerance_mil = a->tolerance_mil;
         const auto done = pfr::run::finish_run(a->run.out, meta, !a->no_report, links);
         const auto &log = done.log;
         const auto &summary = done.summary;
-        if (!a->quiet) {
+        if (a->json) {
+            std::cout << summary.dump(2) << "\n";
+        } else if (!a->quiet) {
             const auto &pe = summary["peak_path_error_in"];
             const double tc = summary["completion_time_s"].get<double>();
             char completion[64];
@@ -197,7 +218,7 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         }
         const auto &verdict = summary["verdict"];
         const bool pass = verdict["result"] == "pass";
-        if (!a->quiet || (a->check && !pass)) {
+        if (!a->json && (!a->quiet || (a->check && !pass))) {
             std::printf("verdict %s at %s mil\n", pass ? "PASS" : "FAIL",
                         mil3(summary["tolerance_mil"]).c_str());
             for (const auto &r : verdict["reasons"]) {
@@ -206,6 +227,11 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
             for (const auto &w : verdict["warnings"]) {
                 std::printf("  note: %s\n", w.get<std::string>().c_str());
             }
+        }
+        if (meta.outcome == "interrupted" || pfr::run::stop_requested()) {
+            std::cerr << "pfr run: interrupted: " << log.ticks << " ticks in " << a->run.out
+                      << "/run.lcmlog, summary written (exit " << pfr::cli::kInterrupted << ")\n";
+            return pfr::cli::kInterrupted;
         }
         if (meta.outcome != "done") {
             std::cerr << "pfr run: " << meta.outcome << ": " << meta.message << "\n";

@@ -106,15 +106,6 @@ void write_text(const std::string &path, const std::string &text) {
     pfr::run::write_file_atomic(path, text);
 }
 
-std::string shell_words(const std::vector<std::string> &words) {
-    std::string s;
-    for (const auto &a : words) {
-        const bool plain = a.find_first_of(" \t'\"\\$`*?;&|<>()") == std::string::npos;
-        s += (s.empty() ? "" : " ") + (plain ? a : "'" + a + "'");
-    }
-    return s;
-}
-
 std::string fixed(double v, const char *format) {
     if (!std::isfinite(v)) {
         return "-";
@@ -183,7 +174,7 @@ void write_index(const std::string &dir, const std::string &title, const SweepGr
             }
             h << "</td>";
         }
-        h << "<td class=\"l\">" << rp::html_escape(shell_words(g.command_of(r.index)))
+        h << "<td class=\"l\">" << rp::html_escape(pfr::run::shell_join(g.command_of(r.index)))
           << "</td></tr>\n";
     }
     h << "</table></body></html>\n";

@@ -11,7 +11,7 @@ namespace pfr::cli {
 
 // Exit codes shared by every command: 1 an error or a run that did not complete, 2 bad input
 // (file, option, data), 3 `pfr run --check` of a completed run whose verdict is fail.
-enum Exit : int { kOk = 0, kFailed = 1, kBadInput = 2, kCheckFailed = 3 };
+enum Exit : int { kOk = 0, kFailed = 1, kBadInput = 2, kCheckFailed = 3, kInterrupted = 130 };
 
 // Thrown by a command for bad input (file, option, data): message on stderr, exit status 2.
 struct BadInput : std::runtime_error {

@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include "pfr/run/args.hpp"
+#include "pfr/run/process.hpp"
 #include "pfr/run/eventlog.hpp"
 #include "pfr/run/outputs.hpp"
 
@@ -20,6 +21,11 @@ int main(int argc, char **argv) {
     pfr::run::add_run_options(&app, a);
     pfr::run::add_hil_options(&app, a);
     app.add_flag("--progress", progress, "a progress line on stderr every second");
+    bool no_publish = false;
+    app.add_flag("--no-publish-truth", no_publish,
+                 "do not publish PFR_RUN_INFO and PFR_TRUTH on the bus (they are always in "
+                 "OUT/run.lcmlog); by default they are, so an lcm-logger recording is a whole "
+                 "pfr log");
     app.set_version_flag("--version", "pfr-plant " PFR_VERSION_STRING);
     try {
         app.parse(argc, argv);
@@ -37,10 +43,14 @@ int main(int argc, char **argv) {
         return 2;
     }
     hil.progress = progress;
+    pfr::run::install_stop_handlers(false); // Ctrl-C: stop between ticks, log closed, plant.json
     try {
         pfr::run::EventLogWriter log(a.out + "/run.lcmlog");
         pfr::run::Session session(spec, hil.retransmit_s);
-        pfr::run::log_run(session, log, a, a.log_mode);
+        const pfr::run_info_t ri = pfr::run::log_run(session, log, a, a.log_mode);
+        hil.run_info.resize(static_cast<size_t>(ri.getEncodedSize()));
+        ri.encode(hil.run_info.data(), 0, static_cast<int>(hil.run_info.size()));
+        hil.publish_truth = !no_publish;
         pfr::run::HilStats stats;
         const auto r = pfr::run::run_hil_plant(session, hil, &stats);
         log.close();
@@ -58,6 +68,10 @@ int main(int argc, char **argv) {
                             {"stale_commands", session.stale_commands()},
                             {"chunk_retransmits", session.streamer().retransmits()}};
         pfr::run::write_file_atomic(a.out + "/plant.json", j.dump(2) + "\n");
+        if (r.outcome == pfr::run::Outcome::kInterrupted) {
+            std::cerr << "pfr-plant: " << r.message << ": log closed, " << r.ticks << " ticks\n";
+            return 130;
+        }
         if (r.outcome != pfr::run::Outcome::kDone) {
             std::cerr << "pfr-plant: run failed (" << pfr::run::to_string(r.outcome)
                       << "): " << r.message << "\n";

@@ -4,6 +4,9 @@
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
@@ -137,7 +140,43 @@ void add_run_options(CLI::App *app, RunArgs &a) {
                     "LCM URL: run on this network instead of a private namespace (HIL)");
 }
 
+std::string shell_join(const std::vector<std::string> &words) {
+    std::string s;
+    for (const auto &w : words) {
+        const bool plain =
+            !w.empty() && w.find_first_of(" \t\n'\"\\$`*?[#~;&|<>(){}!") == std::string::npos;
+        std::string q = "'";
+        for (const char c : w) {
+            q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+        }
+        s += (s.empty() ? "" : " ") + (plain ? w : q + "'");
+    }
+    return s;
+}
+
+std::string invocation() {
+    std::ifstream f("/proc/self/cmdline", std::ios::binary);
+    const std::string raw((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::vector<std::string> words;
+    std::string w;
+    for (const char c : raw) {
+        if (c == '\0') {
+            words.push_back(w);
+            w.clear();
+        } else {
+            w += c;
+        }
+    }
+    if (!w.empty()) {
+        words.push_back(w);
+    }
+    return shell_join(words);
+}
+
 void add_hil_options(CLI::App *app, RunArgs &a) {
+    app->add_option("--command-line", a.command_line,
+                    "the command that started the run (pfr run passes its own; provenance)")
+        ->group(""); // internal: not in --help
     app->add_option("--command-timeout-ms", a.command_timeout_ms,
                     "re-publish the state when no command came within this time")
         ->capture_default_str();
@@ -454,6 +493,9 @@ std::vector<std::string> plant_node_argv(const RunArgs &a) {
     if (a.points != 0) {
         v.insert(v.end(), {"--points", std::to_string(a.points)});
     }
+    if (!a.command_line.empty()) {
+        v.insert(v.end(), {"--command-line", a.command_line});
+    }
     const std::pair<const char *, std::string> opt_str[] = {
         {"--dynamics", a.dynamics}, {"--elbow", a.elbow}, {"--km-schedule", a.km_schedule}};
     for (const auto &[name, value] : opt_str) {
@@ -547,17 +589,58 @@ std::string options_json(const RunArgs &a, const RunSpec &spec) {
         fw["vsat_q16"].push_back(m.vsat[i]);
     }
     j["firmware"] = fw;
+    // What a reader of the log needs to trust and repeat it: the build, when, where, how.
+    char date[32] = "?";
+    const std::time_t now = std::time(nullptr);
+    std::tm utc{};
+    if (gmtime_r(&now, &utc) != nullptr) {
+        std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &utc);
+    }
+    char host[256] = "?";
+    if (gethostname(host, sizeof host - 1) != 0) {
+        std::snprintf(host, sizeof host, "?");
+    }
+    host[sizeof host - 1] = '\0';
+    j["provenance"] = {{"pfr_version", PFR_VERSION_STRING},
+                       {"date_utc", date},
+                       {"host", host},
+                       {"command_line", a.command_line.empty() ? invocation() : a.command_line}};
+    // The servo's gains and the plant's motors in their own units (firmware: the same in Q16).
+    j["servo"] = {{"k", o.k},   {"k1", o.k1},       {"k2", o.k2},
+                  {"km", o.km}, {"vsat_v", o.vsat}, {"pos_limit_rad", o.pos_limit_rad}};
+    if (spec.robot) {
+        const auto &motors = spec.robot->kinematics == "articulated"
+                                 ? spec.robot->articulated.motors
+                                 : spec.robot->cartesian.motors;
+        // Per quantity, the three joints' values (one readable row each in the report).
+        nlohmann::json mj = nlohmann::json::object();
+        for (const auto &mp : motors) {
+            mj["kt_ozin_per_a"].push_back(mp.kt);
+            mj["j_ozin_s2"].push_back(mp.j);
+            mj["bm_ozin_s"].push_back(mp.bm);
+            mj["kv_v_s"].push_back(mp.kv);
+            mj["l_h"].push_back(mp.l);
+            mj["r_ohm"].push_back(mp.r);
+        }
+        j["motors"] = mj;
+    }
     if (a.points != 0) {
         j["points"] = a.points; // --points: the path was subsampled to this many waypoints
     }
     return j.dump();
 }
 
-void log_run(Session &session, EventLogWriter &log, const RunArgs &a, const std::string &mode) {
-    session.set_sink([&log](const std::string &ch, const std::vector<uint8_t> &b, int64_t t) {
-        log.write(ch, b, t);
+pfr::run_info_t log_run(Session &session, EventLogWriter &log, const RunArgs &a,
+                        const std::string &mode) {
+    // Event timestamps are the wall clock (as lcm-logger's), so a run's log lines up with other
+    // recordings; the simulated time stays in the messages (utime, t).
+    session.set_sink([&log](const std::string &ch, const std::vector<uint8_t> &b, int64_t) {
+        const auto now = std::chrono::system_clock::now().time_since_epoch();
+        log.write(ch, b, std::chrono::duration_cast<std::chrono::microseconds>(now).count());
     });
-    session.log(PFR_CH_RUN_INFO, make_run_info(a, session.spec(), mode));
+    const pfr::run_info_t ri = make_run_info(a, session.spec(), mode);
+    session.log(PFR_CH_RUN_INFO, ri);
+    return ri;
 }
 
 pfr::run_info_t make_run_info(const RunArgs &a, const RunSpec &spec, const std::string &mode) {

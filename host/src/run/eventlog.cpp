@@ -66,13 +66,13 @@ void EventLogWriter::close() {
 
 const char *mcu_state_name(int s) {
     switch (s) {
-    case 0:
+    case pfr::drive_command_t::STATE_IDLE:
         return "idle";
-    case 1:
+    case pfr::drive_command_t::STATE_RUNNING:
         return "running";
-    case 2:
+    case pfr::drive_command_t::STATE_DONE:
         return "done";
-    case 3:
+    case pfr::drive_command_t::STATE_FAULT:
         return "fault";
     }
     return "?";
@@ -95,7 +95,9 @@ LogContents read_log(const std::string &path) {
     int64_t next_tick = 0;
     uint64_t hash = kCommandHashInit;
     std::unique_ptr<kinematics::Kinematics> kin;
-    long good_end = 0; // file offset just after the last complete event
+    long good_end = 0;              // file offset just after the last complete event
+    pfr::drive_command_t pending{}; // the command for next_tick, waiting for its truth
+    bool have_pending = false;
     for (;;) {
         lcm_eventlog_event_t *ev = lcm_eventlog_read_next_event(log);
         if (ev == nullptr) {
@@ -161,26 +163,28 @@ LogContents read_log(const std::string &path) {
                 out.have_status = true;
             }
         } else if (ch == PFR_CH_COMMAND) {
-            pfr::drive_command_t c{};
-            if (c.decode(data, 0, len) < 0 || c.tick != next_tick || !have_info ||
-                c.run_id != out.info.run_id) {
-                lcm_eventlog_free_event(ev);
-                continue; // a re-sent or stale command: the plant applied the first one only
-            }
-            // The plant logs a tick's truth right after applying its command.
-            lcm_eventlog_free_event(ev);
-            ev = lcm_eventlog_read_next_event(log);
-            if (ev == nullptr) {
-                break; // a command whose truth never came: the plant stopped here
-            }
-            good_end = std::ftell(log->f);
-            out.events++;
-            const std::string ch2(ev->channel, static_cast<size_t>(ev->channellen));
-            pfr::plant_truth_t t{};
-            if (ch2 != PFR_CH_TRUTH || t.decode(ev->data, 0, ev->datalen) < 0 || t.tick != c.tick) {
+            pfr::drive_command_t cmd{};
+            // A tick before next_tick: re-sent or stale (the plant applied the first one only).
+            // A later one: a recording of the bus that lost messages skips ahead (gap_ticks).
+            if (cmd.decode(data, 0, len) < 0 || cmd.tick < next_tick || !have_info ||
+                cmd.run_id != out.info.run_id || (have_pending && cmd.tick <= pending.tick)) {
                 lcm_eventlog_free_event(ev);
                 continue;
             }
+            // Applied when its tick's truth comes: in the plant's log the next event; in an
+            // lcm-logger recording of the bus, after whatever else was published meanwhile.
+            pending = cmd;
+            have_pending = true;
+        } else if (ch == PFR_CH_TRUTH) {
+            pfr::plant_truth_t t{};
+            if (!have_pending || t.decode(data, 0, len) < 0 || t.tick != pending.tick) {
+                lcm_eventlog_free_event(ev);
+                continue;
+            }
+            const pfr::drive_command_t &c = pending;
+            have_pending = false;
+            out.gap_ticks += static_cast<uint64_t>(c.tick - next_tick);
+            next_tick = c.tick;
             hash = command_hash_add(hash, c.volt);
             TraceSample s;
             s.tick = static_cast<uint64_t>(c.tick);
@@ -230,7 +234,10 @@ LogContents read_log(const std::string &path) {
     // that stops short of its size was truncated (a run killed mid-write, a partial copy).
     const long pos = good_end;
     lcm_eventlog_destroy(log);
-    if (out.events > 0 && pos >= 0 && pos < static_cast<long>(st.st_size)) {
+    const bool part =
+        path.size() > 5 && path.compare(path.size() - 5, 5, ".part") == 0; // still being written
+    out.complete = !part;
+    if (!part && out.events > 0 && pos >= 0 && pos < static_cast<long>(st.st_size)) {
         throw LogError(path + ": truncated: the event after byte " + std::to_string(pos) + " of " +
                        std::to_string(st.st_size) + " is incomplete");
     }

@@ -124,7 +124,23 @@ std::vector<std::string> render_report(const LogContents &log, const nlohmann::j
     // The tip's guides are the verdict's tolerance, whatever the robot and method.
     o.tolerance_in = summary.value("tolerance_mil", kDefaultToleranceMil) * 1e-3;
     add_headline(o, summary);
+    o.servo = pfr::report::servo_from_options_json(log.info.options_json); // switching curves
     add_files(o, run_dir.empty() ? out_dir : run_dir, out_dir);
+    // Provenance first: which build ran it, when, where, how; the link's health.
+    if (cfg.is_object() && cfg.contains("provenance") && cfg["provenance"].is_object()) {
+        for (auto it = cfg["provenance"].begin(); it != cfg["provenance"].end(); ++it) {
+            o.summary.emplace_back(it.key(), fmt(it.value()));
+        }
+    }
+    for (const char *group : {"link", "mcu", "bridge"}) {
+        const auto g = summary.value(group, nlohmann::json());
+        if (!g.is_object()) {
+            continue;
+        }
+        for (auto it = g.begin(); it != g.end(); ++it) {
+            o.summary.emplace_back(std::string(group) + "." + it.key(), fmt(it.value()));
+        }
+    }
     // The path error is in the headline, in mil: not again here in inches.
     for (const char *k : {"mode", "path", "robot", "dynamics", "outcome", "points", "ticks",
                           "completion_time_s", "peak_joint_error_rad",
@@ -138,8 +154,8 @@ std::vector<std::string> render_report(const LogContents &log, const nlohmann::j
     }
     if (cfg.is_object()) {
         for (auto it = cfg.begin(); it != cfg.end(); ++it) {
-            if (it.key() == "firmware") {
-                continue;
+            if (it.key() == "firmware" || it.key() == "provenance") {
+                continue; // firmware: the servo rows in Q16; provenance: above
             }
             if (it.value().is_object()) { // one row per key: a long JSON line runs off the page
                 for (auto in = it.value().begin(); in != it.value().end(); ++in) {

@@ -10,6 +10,7 @@
 #include <random>
 #include <thread>
 
+#include "pfr/run/process.hpp"
 #include "pfr_channels.h"
 
 namespace pfr::run {
@@ -93,6 +94,12 @@ class Link {
         return applied;
     }
 
+    // Bytes already encoded (and logged by the session): on the bus only. Drops/duplicates of
+    // the test options apply to what the MCU needs, not to these records.
+    void publish_raw(const std::string &channel, const std::vector<uint8_t> &bytes) {
+        lcm_.publish(channel, bytes.data(), static_cast<unsigned int>(bytes.size()));
+    }
+
     bool have_status() const { return have_status_; }
     const pfr::mcu_status_t &status() const { return last_status_; }
 
@@ -131,6 +138,22 @@ bool handshake(Link &link, const HilOptions &o, Send send, Ok ok) {
 RunResult run_hil_plant(Session &s, const HilOptions &o, HilStats *stats_out) {
     HilStats stats;
     Link link(s, o, stats);
+    // PFR_RUN_INFO first and PFR_TRUTH after every applied command, on the bus as in the log:
+    // an lcm-logger started before the run records a log pfr report reads.
+    struct Untap {
+        Session &s;
+        ~Untap() { s.set_tap({}); } // the tap refers to `link`, which ends with this function
+    } untap{s};
+    if (o.publish_truth) {
+        if (!o.run_info.empty()) {
+            link.publish_raw(PFR_CH_RUN_INFO, o.run_info);
+        }
+        s.set_tap([&link](const std::string &ch, const std::vector<uint8_t> &b, int64_t) {
+            if (ch == PFR_CH_TRUTH) {
+                link.publish_raw(ch, b);
+            }
+        });
+    }
     const auto t_wall0 = Clock::now();
     const int32_t rid = s.spec().run_id;
 
@@ -182,6 +205,10 @@ RunResult run_hil_plant(Session &s, const HilOptions &o, HilStats *stats_out) {
     const auto t_run0 = Clock::now();
     auto last_progress = t_run0;
     while (!s.finished()) {
+        if (stop_requested()) {
+            s.fail(Outcome::kInterrupted, stop_message());
+            break;
+        }
         if (o.realtime) {
             const auto due = t_run0 + std::chrono::duration_cast<Clock::duration>(
                                           std::chrono::duration<double>(s.sim_time_s()));
@@ -195,7 +222,7 @@ RunResult run_hil_plant(Session &s, const HilOptions &o, HilStats *stats_out) {
         link.publish(PFR_CH_STATE, s.state_message());
         int asks = 0;
         auto asked = Clock::now();
-        while (!s.finished() && s.tick() == k) {
+        while (!s.finished() && s.tick() == k && !stop_requested()) {
             const double left = o.command_timeout_s - secs_since(asked);
             if (link.pump(std::max(left, 0.0005))) {
                 break;
@@ -229,7 +256,7 @@ RunResult run_hil_plant(Session &s, const HilOptions &o, HilStats *stats_out) {
     const double run_s = secs_since(t_run0);
     // 5. The MCU's status after the last tick, for the log (its counters and tick timing go to
     // summary.json): it sends one every 100 ms while idle; not waited for when it is lost.
-    if (s.outcome() != Outcome::kMcuLost) {
+    if (s.outcome() != Outcome::kMcuLost && s.outcome() != Outcome::kInterrupted) {
         const auto t_end = Clock::now();
         while (secs_since(t_end) < 0.5 &&
                !(link.have_status() && link.status().run_id == rid &&

@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "pfr/run/outputs.hpp"
 
+#include "pfr/common/atomic_write.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cinttypes>
@@ -13,6 +15,7 @@
 #include <fstream>
 #include <stdexcept>
 #include <unistd.h>
+#include <vector>
 
 #include "pfr/report/figures.hpp"
 #include "pfr/report/render.hpp"
@@ -155,6 +158,12 @@ nlohmann::json verdict(const LogContents &log, const RunMeta &meta,
                            " mil; this does not fail the run: the criterion is the error at "
                            "waypoint advances");
     }
+    if (log.gap_ticks > 0) {
+        warnings.push_back("the log misses " + std::to_string(log.gap_ticks) +
+                           " ticks' command or truth (a recording of the bus that lost messages): "
+                           "the command hash, the trace and the waypoints done there are not in "
+                           "it; the plant's own run.lcmlog has every tick");
+    }
     return {{"result", reasons.empty() ? "pass" : "fail"},
             {"criterion", "the run done, every waypoint done once in order, and at every waypoint "
                           "advance |waypoint - tip| <= tolerance_mil on each axis (the thesis' "
@@ -254,7 +263,13 @@ nlohmann::json make_summary(const LogContents &log, const RunMeta &meta) {
     if (!meta.bridge.is_null()) {
         j["bridge"] = meta.bridge;
     }
+    if (!meta.link.is_null()) {
+        j["link"] = meta.link;
+    }
     j["log_events"] = log.events;
+    if (log.gap_ticks > 0) {
+        j["log_gap_ticks"] = log.gap_ticks; // a lossy recording: see LogContents::gap_ticks
+    }
     j["config"] = cfg;
     return j;
 }
@@ -344,52 +359,42 @@ std::vector<std::string> prepare_run_dir(const std::string &dir, const std::stri
 }
 
 void write_file_atomic(const std::string &path, const std::string &text) {
-    const std::string part = path + ".part";
-    {
-        std::ofstream f(part, std::ios::binary | std::ios::trunc);
-        f << text;
-        f.flush();
-        if (!f) {
-            std::remove(part.c_str());
-            throw std::runtime_error(path + ": cannot write");
-        }
-    }
-    if (std::rename(part.c_str(), path.c_str()) != 0) {
-        std::remove(part.c_str());
-        throw std::runtime_error(path + ": cannot rename into place");
-    }
+    pfr::io::write_file_atomic(path, text, ".part"); // pfr::io::WriteError is a runtime_error
 }
 
 void write_trace_csv(const std::string &path, const Trace &trace) {
-    const std::string part = path + ".part";
-    FILE *f = std::fopen(part.c_str(), "wb");
-    if (f == nullptr) {
-        throw std::runtime_error(path + ": cannot write");
-    }
-    std::fprintf(f, "tick,t_s,ref_x_in,ref_y_in,ref_z_in,model_x_in,model_y_in,model_z_in,"
-                    "tip_x_in,tip_y_in,tip_z_in,vel_x_in_s,vel_y_in_s,vel_z_in_s,"
-                    "volt_x,volt_y,volt_z,current_x_a,current_y_a,current_z_a,waypoint,"
-                    "ref_q1_rad,ref_q2_rad,ref_q3_rad,model_q1_rad,model_q2_rad,model_q3_rad,"
-                    "q1_rad,q2_rad,q3_rad\n");
+    pfr::io::AtomicWriter w(path, ".part"); // whole or absent; a device or FIFO written through
+    w.write("tick,t_s,ref_x_in,ref_y_in,ref_z_in,model_x_in,model_y_in,model_z_in,"
+            "tip_x_in,tip_y_in,tip_z_in,vel_x_in_s,vel_y_in_s,vel_z_in_s,"
+            "volt_x,volt_y,volt_z,current_x_a,current_y_a,current_z_a,waypoint,"
+            "ref_q1_rad,ref_q2_rad,ref_q3_rad,model_q1_rad,model_q2_rad,model_q3_rad,"
+            "q1_rad,q2_rad,q3_rad\n");
+    std::vector<char> row(1024);
     for (const auto &s : trace.samples) {
-        std::fprintf(f,
-                     "%" PRIu64 ",%.6f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.5f,%.5f,"
-                     "%.5f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%ld,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,"
-                     "%.7f,%.7f\n",
-                     s.tick, s.t, s.ref_in[0], s.ref_in[1], s.ref_in[2], s.model_in[0],
-                     s.model_in[1], s.model_in[2], s.tip_in[0], s.tip_in[1], s.tip_in[2],
-                     s.tip_vel_in_s[0], s.tip_vel_in_s[1], s.tip_vel_in_s[2], s.volt[0], s.volt[1],
-                     s.volt[2], s.current_a[0], s.current_a[1], s.current_a[2],
-                     s.wp_index == UINT32_MAX ? -1L : static_cast<long>(s.wp_index), s.ref_q[0],
-                     s.ref_q[1], s.ref_q[2], s.model_q[0], s.model_q[1], s.model_q[2], s.joint_q[0],
-                     s.joint_q[1], s.joint_q[2]);
+        for (;;) {
+            const int n = std::snprintf(
+                row.data(), row.size(),
+                "%" PRIu64 ",%.6f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.5f,%.5f,"
+                "%.5f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%ld,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,"
+                "%.7f,%.7f\n",
+                s.tick, s.t, s.ref_in[0], s.ref_in[1], s.ref_in[2], s.model_in[0], s.model_in[1],
+                s.model_in[2], s.tip_in[0], s.tip_in[1], s.tip_in[2], s.tip_vel_in_s[0],
+                s.tip_vel_in_s[1], s.tip_vel_in_s[2], s.volt[0], s.volt[1], s.volt[2],
+                s.current_a[0], s.current_a[1], s.current_a[2],
+                s.wp_index == UINT32_MAX ? -1L : static_cast<long>(s.wp_index), s.ref_q[0],
+                s.ref_q[1], s.ref_q[2], s.model_q[0], s.model_q[1], s.model_q[2], s.joint_q[0],
+                s.joint_q[1], s.joint_q[2]);
+            if (n < 0) {
+                throw std::runtime_error(path + ": cannot format a row");
+            }
+            if (static_cast<std::size_t>(n) < row.size()) {
+                w.write(row.data(), static_cast<std::size_t>(n));
+                break;
+            }
+            row.resize(static_cast<std::size_t>(n) + 1); // a value of hundreds of digits
+        }
     }
-    const bool ok = std::fflush(f) == 0 && !std::ferror(f);
-    std::fclose(f);
-    if (!ok || std::rename(part.c_str(), path.c_str()) != 0) {
-        std::remove(part.c_str());
-        throw std::runtime_error(path + ": write failed");
-    }
+    w.commit();
 }
 
 } // namespace pfr::run

@@ -2,6 +2,7 @@
 // SPDX-License-Identifier: MIT
 #include "pfr/run/process.hpp"
 
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -19,6 +20,52 @@
 extern char **environ;
 
 namespace pfr::run {
+
+namespace {
+std::atomic<int> g_stop_signal{0};
+std::atomic<pid_t> g_forward_pid{0};
+static_assert(std::atomic<int>::is_always_lock_free && std::atomic<pid_t>::is_always_lock_free,
+              "the handler must only touch lock-free atomics");
+
+extern "C" void on_stop_signal(int sig, siginfo_t *info, void * /*context*/) {
+    g_stop_signal.store(sig, std::memory_order_relaxed);
+    // Ctrl-C reaches the whole foreground process group (si_code SI_KERNEL), the child included:
+    // forward only a signal sent to this process alone (kill, SI_USER), or the child would get
+    // two and take the second's default action.
+    const pid_t child = g_forward_pid.load(std::memory_order_relaxed);
+    if (child > 0 && info != nullptr && info->si_code == SI_USER) {
+        kill(child, sig); // async-signal-safe
+    }
+}
+} // namespace
+
+void install_stop_handlers(bool second_ends) {
+    struct sigaction sa {};
+    sa.sa_sigaction = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    // The second signal takes the default action (ends the process at once).
+    sa.sa_flags = SA_SIGINFO | SA_RESTART | (second_ends ? SA_RESETHAND : 0);
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+}
+
+void forward_stop_to(pid_t pid) {
+    g_forward_pid.store(pid, std::memory_order_relaxed);
+}
+
+bool stop_requested() {
+    return g_stop_signal.load(std::memory_order_relaxed) != 0;
+}
+
+int stop_signal() {
+    return g_stop_signal.load(std::memory_order_relaxed);
+}
+
+std::string stop_message() {
+    const int sig = stop_signal();
+    return std::string("interrupted by ") +
+           (sig == SIGINT ? "SIGINT" : (sig == SIGTERM ? "SIGTERM" : "a signal"));
+}
 
 namespace {
 int run_quiet(const std::vector<std::string> &argv) {

@@ -41,6 +41,8 @@ const char *to_string(Outcome o) {
         return "plant-diverged";
     case Outcome::kBadMessage:
         return "bad-message";
+    case Outcome::kInterrupted:
+        return "interrupted";
     }
     return "?";
 }
@@ -373,7 +375,7 @@ bool Session::on_command(const pfr::drive_command_t &cmd) {
 void Session::record(const pfr::drive_command_t &cmd) {
     const Eigen::Vector3d tip = kin_->to_tip(state_.theta);
     const Eigen::Vector3d tipv = kin_->tip_velocity(state_.theta, state_.omega);
-    if (sink_) {
+    if (sink_ || tap_) {
         pfr::plant_truth_t tr{};
         tr.utime = sim_utime();
         tr.tick = static_cast<int64_t>(tick_);

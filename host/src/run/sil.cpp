@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: MIT
 #include "pfr/run/sil.hpp"
 
+#include "pfr/run/process.hpp"
+
 #include <chrono>
 #include <memory>
 #include <string>
@@ -21,6 +23,19 @@ namespace {
 // (this catches most additions; tests/perf/sil_direct_test.cpp, which compares the logged bytes
 // with the encoded path's, catches all).
 static_assert(sizeof(pfr::sensor_state_t) == sizeof(pfr_sensor_state_t), "sensor_state_t fields");
+// The .lcm types' constants are the firmware's enumerations (seq.h), for lcm-spy and readers.
+static_assert(pfr::drive_command_t::STATE_IDLE == SEQ_IDLE &&
+                  pfr::drive_command_t::STATE_RUNNING == SEQ_RUNNING &&
+                  pfr::drive_command_t::STATE_DONE == SEQ_DONE &&
+                  pfr::drive_command_t::STATE_FAULT == SEQ_FAULT,
+              "drive_command_t state constants");
+static_assert(pfr::drive_command_t::FAULT_NONE == SEQ_FAULT_NONE &&
+                  pfr::drive_command_t::FAULT_BAD_CONFIG == SEQ_FAULT_BAD_CONFIG &&
+                  pfr::drive_command_t::FAULT_WAYPOINT_RANGE == SEQ_FAULT_WAYPOINT_RANGE &&
+                  pfr::drive_command_t::FAULT_FIFO_OVERFLOW == SEQ_FAULT_FIFO_OVERFLOW &&
+                  pfr::drive_command_t::FAULT_SENSOR_RANGE == SEQ_FAULT_SENSOR_RANGE &&
+                  pfr::drive_command_t::FAULT_EXTERNAL == SEQ_FAULT_EXTERNAL,
+              "drive_command_t fault constants");
 static_assert(sizeof(pfr::drive_command_t) == sizeof(pfr_drive_command_t),
               "drive_command_t fields");
 
@@ -132,6 +147,10 @@ RunResult run_sil(Session &s, const std::function<void(const pfr::drive_command_
     }
     mcu.deliver(HAL_CH_CONTROL, PFR_CH_CONTROL, s.control_message(pfr::mcu_control_t::OP_START));
     while (!s.finished()) {
+        if (stop_requested()) {
+            s.fail(Outcome::kInterrupted, stop_message());
+            break;
+        }
         mcu.clear_command();
         mcu.deliver_state(s.state_message());
         const pfr::drive_command_t *cmd = mcu.last_command();

@@ -92,6 +92,7 @@ SweepRow run_one(const SweepGrid &g, std::size_t index, const std::string &repor
     try {
         a = parse_run_args(g.args_of(index));
         a.run_id = 1; // SIL: no bus, and the id must not make rows differ
+        a.command_line = shell_join(g.command_of(index));
         spec = make_spec(a);
     } catch (const std::exception &e) {
         row.outcome = "bad-input";

@@ -63,6 +63,9 @@ struct RunArgs {
     double drop = 0.0; // test only
     double dup = 0.0;  // test only
     uint64_t seed = 1;
+    // The command that started the run, as a shell would read it (provenance in the log): pfr run
+    // records its own (invocation()), pfr-plant gets it by --command-line, a sweep the row's.
+    std::string command_line;
     // What closes the loop against the plant node, as its log and summary record it: hil
     // (pfr-mcu) or pil (pfr-pil: the Cortex-M3 image).
     std::string log_mode = "hil";
@@ -72,6 +75,11 @@ struct RunArgs {
 // Throws std::invalid_argument "--points N: FILE has only M waypoints" when n > M.
 std::vector<Vec3> subsample_waypoints(const std::vector<Vec3> &w, std::size_t n,
                                       const std::string &file);
+
+// Words joined as a POSIX shell reads them back (a word with a special character single-quoted).
+std::string shell_join(const std::vector<std::string> &words);
+// This process's command line (/proc/self/cmdline), shell_join-ed; empty if unreadable.
+std::string invocation();
 
 // v as a command-line number that reads back as the same double ("%.17g").
 std::string num17(double v);
@@ -110,7 +118,9 @@ std::vector<std::string> plant_node_argv(const RunArgs &a);
 // The run's options as JSON (for run_info_t and summary.json's "config").
 std::string options_json(const RunArgs &a, const RunSpec &spec);
 // Sends every message of `session` to `log`, starting with the run_info_t record (mode sil/hil).
-void log_run(Session &session, EventLogWriter &log, const RunArgs &a, const std::string &mode);
+// Returns the PFR_RUN_INFO record it logged (the HIL plant publishes the same on the bus).
+pfr::run_info_t log_run(Session &session, EventLogWriter &log, const RunArgs &a,
+                        const std::string &mode);
 
 // The run_info_t record that opens every log.
 pfr::run_info_t make_run_info(const RunArgs &a, const RunSpec &spec, const std::string &mode);

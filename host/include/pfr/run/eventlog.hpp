@@ -51,13 +51,20 @@ struct LogContents {
     // SIL logs none): its counters and tick timing go to summary.json's "mcu".
     bool have_status = false;
     pfr::mcu_status_t last_status{};
+    // False for a PATH.part log (EventLogWriter's name until close(): the run was killed or is
+    // still going): what it holds up to its last whole event, an interrupted run.
+    bool complete = true;
+    // Ticks whose command or truth is missing (0 in a plant's own log; a recording of the bus by
+    // lcm-logger can lose UDP datagrams): skipped; the command hash and the trace cover the rest.
+    uint64_t gap_ticks = 0;
 };
 
 // The MCU's sequencer state as the log and summary name it: idle, running, done, fault ("?").
 const char *mcu_state_name(int state);
 
 // Reads a run log. Commands are taken once per tick, in tick order (re-sent duplicates are
-// skipped), each paired with the plant truth of that tick. Throws LogError naming the file.
+// skipped), each paired with the plant truth of that tick. Throws LogError naming the file. A log
+// named *.part may end in a cut-off event (ignored; complete = false).
 LogContents read_log(const std::string &path);
 
 } // namespace pfr::run

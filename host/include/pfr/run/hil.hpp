@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "pfr/run/session.hpp"
 #include "pfr/run/sil.hpp"
@@ -20,6 +21,10 @@ struct HilOptions {
     double dup_prob = 0.0;           // test only: send each outgoing message twice with this chance
     uint64_t seed = 1;               // of the drop/duplicate sequence
     bool progress = false;           // a progress line on stderr (runs longer than a second)
+    // Publish PFR_RUN_INFO (these bytes, once, before the configuration) and every tick's
+    // PFR_TRUTH on the bus too, so an lcm-logger recording of the run is a whole pfr log.
+    bool publish_truth = true;
+    std::vector<uint8_t> run_info;
 };
 
 struct HilStats {

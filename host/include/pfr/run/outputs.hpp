@@ -27,6 +27,9 @@ struct RunMeta {
     // PIL: pfr-pil's counters (its --stats JSON), null otherwise. Its icount_shift (>= 0: QEMU
     // under -icount) turns the board's tick counts into instructions.
     nlohmann::json bridge;
+    // HIL, PIL: the plant node's link counters (plant.json: rerequests, missed_deadlines,
+    // dropped, duplicated, rejected, stale_commands, chunk_retransmits), null in SIL.
+    nlohmann::json link = nullptr;
     // The verdict's tolerance on the path error at advances, per axis, mil (> 0).
     double tolerance_mil = kDefaultToleranceMil;
 };
@@ -60,7 +63,9 @@ const std::vector<std::string> &run_file_names();
 std::vector<std::string> prepare_run_dir(const std::string &dir,
                                          const std::string &option = "--out");
 
-// Writes `text` to PATH via PATH.part + rename; throws std::runtime_error naming the file.
+// Writes `text` to PATH via PATH.part + rename (pfr::io::write_file_atomic: a device or FIFO is
+// written through, a symbolic link's target replaced); throws std::runtime_error naming the file
+// and the system's error.
 void write_file_atomic(const std::string &path, const std::string &text);
 
 // trace.csv: one row per tick (t, ref, model, tip, tip velocity, volts, currents, waypoint).

@@ -15,6 +15,21 @@ namespace pfr::run {
 // namespace must not see each other either. Throws std::runtime_error saying what failed.
 void enter_private_netns();
 
+// Ctrl-C and kill: SIGINT / SIGTERM set a flag the run loops (SIL, the plant node) poll between
+// ticks, so a run stops cleanly (log closed, summary written, outcome "interrupted"); a second
+// signal ends the process at once (the default action) unless `second_ends` is false (the plant
+// node: a signal to the whole process group reaches it twice, directly and forwarded by pfr run).
+// forward_stop_to(pid > 0): the handler also sends a signal sent to this process alone (kill, not
+// Ctrl-C, which reaches the whole group) to that process (pfr run: its plant node, which writes
+// the log); 0: none.
+void install_stop_handlers(bool second_ends = true);
+void forward_stop_to(pid_t pid);
+bool stop_requested();
+// The signal that asked (SIGINT or SIGTERM), 0 if none.
+int stop_signal();
+// "interrupted by SIGINT" (or SIGTERM).
+std::string stop_message();
+
 // The directory of the running executable (for finding pfr-mcu and pfr-plant beside pfr).
 std::string self_dir();
 

@@ -36,7 +36,8 @@ enum class Outcome {
     kOrderViolation = 4, // a waypoint completed out of order, twice, or not at all
     kMcuLost = 5,        // the MCU stopped answering (HIL)
     kBadMessage = 6,     // the MCU sent something impossible
-    kPlantDiverged = 7   // the plant's state is no longer finite (e.g. the listing's dynamics)
+    kPlantDiverged = 7,  // the plant's state is no longer finite (e.g. the listing's dynamics)
+    kInterrupted = 8     // SIGINT or SIGTERM: stopped cleanly between ticks (see stop_requested)
 };
 const char *to_string(Outcome o);
 
@@ -92,12 +93,19 @@ class Session {
     pfr::sensor_state_t state_message() const;
 
     void set_sink(MessageSink sink) { sink_ = std::move(sink); }
+    // A second sink, e.g. the HIL plant publishing PFR_TRUTH on the bus; empty: none.
+    void set_tap(MessageSink tap) { tap_ = std::move(tap); }
     // Record a message in the run log (the callers pass what they send and receive).
     template <typename Msg> void log(const std::string &channel, const Msg &m) {
-        if (sink_) {
+        if (sink_ || tap_) {
             std::vector<uint8_t> b(static_cast<size_t>(m.getEncodedSize()));
             m.encode(b.data(), 0, static_cast<int>(b.size()));
-            sink_(channel, b, sim_utime());
+            if (sink_) {
+                sink_(channel, b, sim_utime());
+            }
+            if (tap_) {
+                tap_(channel, b, sim_utime());
+            }
         }
     }
 
@@ -144,6 +152,7 @@ class Session {
     plant::Sensors sensors_;
     Streamer streamer_;
     MessageSink sink_;
+    MessageSink tap_;
     uint64_t tick_ = 0;
     uint64_t max_ticks_;
     uint64_t done_tick_ = 0;
