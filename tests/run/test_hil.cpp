@@ -700,6 +700,19 @@ TEST(RunHilFaults, MalformedMessagesCountedAndIgnored) {
                 pj.value("rejected", 0));
 }
 
+// GIVEN -q WHEN a HIL run completes THEN nothing is written to stdout or stderr: not the summary
+// line, nor the plant's progress lines, nor pfr-mcu's "ready".
+TEST(RunHilQuiet, QuietSilencesTheChildrenToo) {
+    TempDir tmp;
+    const std::string cmd = shell_quote(kPfr) + " run linear-1 --mode hil --no-report -q --out " +
+                            shell_quote(tmp / "run") + " >" + shell_quote(tmp / "out") + " 2>" +
+                            shell_quote(tmp / "err");
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(tmp / "err");
+    EXPECT_EQ(slurp(tmp / "out"), "");
+    EXPECT_EQ(slurp(tmp / "err"), "");
+    EXPECT_EQ(read_json(tmp / "run/summary.json").value("outcome", std::string()), "done");
+}
+
 // GIVEN lcm-logger recording the bus (inside the run's namespace) WHEN a HIL run goes by THEN
 // the recording is a whole pfr log: PFR_RUN_INFO and every tick's PFR_TRUTH are published beside
 // the MCU's commands, so reading it gives the plant's own log's ticks, command hash, waypoint order

@@ -29,6 +29,7 @@ static void usage(FILE *f) {
         "  --seed N           seed of the drop/duplicate sequence (default 1)\n"
         "  --exit-with-parent end when the process that started this one ends (pfr run\n"
         "                     --mode hil uses it; a pfr-mcu started by hand serves run after run)\n"
+        "  -q, --quiet        no \"ready\" line (faults and errors are still reported)\n"
         "  -h, --help         this help\n"
         "  --version          the version and the git commit it was built from\n");
 }
@@ -44,25 +45,26 @@ static int parse_prob(const char *s, double *out) {
 }
 
 int main(int argc, char **argv) {
-    static const struct option longopts[] = {{"lcm-url", required_argument, NULL, 'u'},
-                                             {"watchdog-ms", required_argument, NULL, 'w'},
-                                             {"drop", required_argument, NULL, 'd'},
-                                             {"dup", required_argument, NULL, 'D'},
-                                             {"seed", required_argument, NULL, 's'},
-                                             {"exit-with-parent", no_argument, NULL, 'P'},
-                                             {"help", no_argument, NULL, 'h'},
-                                             {"version", no_argument, NULL, 'V'},
-                                             {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {
+        {"lcm-url", required_argument, NULL, 'u'}, {"watchdog-ms", required_argument, NULL, 'w'},
+        {"drop", required_argument, NULL, 'd'},    {"dup", required_argument, NULL, 'D'},
+        {"seed", required_argument, NULL, 's'},    {"exit-with-parent", no_argument, NULL, 'P'},
+        {"quiet", no_argument, NULL, 'q'},         {"help", no_argument, NULL, 'h'},
+        {"version", no_argument, NULL, 'V'},       {NULL, 0, NULL, 0}};
     hal_host_options_t opt = {NULL, 0.0, 0.0, 1u};
     long watchdog_ms = 200;
     int exit_with_parent = 0;
+    int quiet = 0;
     int c;
-    while ((c = getopt_long(argc, argv, "h", longopts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, "hq", longopts, NULL)) != -1) {
         char *end = NULL;
         switch (c) {
         case 'V':
             printf("pfr-mcu %s\n", PFR_VERSION_STRING);
             return 0;
+        case 'q':
+            quiet = 1;
+            break;
         case 'u':
             opt.lcm_url = optarg;
             break;
@@ -121,7 +123,9 @@ int main(int argc, char **argv) {
     hal_init();
     static app_t app;
     app_init(&app, (uint32_t)watchdog_ms * 1000u);
-    hal_console("pfr-mcu: ready");
+    if (!quiet) {
+        hal_console("pfr-mcu: ready");
+    }
     app_run(&app);
     return 1;
 }

@@ -3,6 +3,7 @@
 // SPDX-License-Identifier: MIT
 #include "command.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -57,7 +58,7 @@ pfr::run::RunMeta run_sil(const pfr::run::RunArgs &a, const pfr::run::RunSpec &s
 
 // HIL: pfr-mcu and pfr-plant as two processes (in a private network namespace unless --lcm-url).
 // PIL: the same with pfr-pil, the bridge to the Cortex-M3 image under QEMU, as the MCU.
-pfr::run::RunMeta run_hil(const pfr::run::RunArgs &a) {
+pfr::run::RunMeta run_hil(const pfr::run::RunArgs &a, bool quiet) {
     const bool pil = a.log_mode == "pil";
     if (a.lcm_url.empty()) {
         pfr::run::enter_private_netns();
@@ -72,6 +73,8 @@ pfr::run::RunMeta run_hil(const pfr::run::RunArgs &a) {
     }
     if (pil) {
         mcu_args.insert(mcu_args.end(), {"--stats", pil_stats}); // both ends' counters
+    } else if (quiet) {
+        mcu_args.push_back("--quiet");
     }
     if (a.drop > 0 || a.dup > 0) {
         char b[64];
@@ -81,7 +84,12 @@ pfr::run::RunMeta run_hil(const pfr::run::RunArgs &a) {
         mcu_args.insert(mcu_args.end(), {"--dup", b, "--seed", std::to_string(a.seed + 1)});
     }
     pfr::run::Child mcu(dir + (pil ? "/pfr-pil" : "/pfr-mcu"), mcu_args);
-    pfr::run::Child plant(dir + "/pfr-plant", pfr::run::plant_node_argv(a));
+    auto plant_args = pfr::run::plant_node_argv(a);
+    if (quiet) { // -q: the children say nothing either (their errors still reach stderr)
+        plant_args.erase(std::remove(plant_args.begin(), plant_args.end(), "--progress"),
+                         plant_args.end());
+    }
+    pfr::run::Child plant(dir + "/pfr-plant", plant_args);
     pfr::run::forward_stop_to(plant.pid()); // kill -INT of pfr run alone stops the plant too
     const int rc = plant.wait();
     pfr::run::forward_stop_to(0);
@@ -136,7 +144,8 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         ->check(CLI::IsMember({"sil", "hil", "pil"}))
         ->capture_default_str();
     pfr::run::add_hil_options(sub, a->run);
-    sub->add_flag("-q,--quiet", a->quiet, "no summary line on stdout");
+    sub->add_flag("-q,--quiet", a->quiet,
+                  "no summary line on stdout, no progress from the plant and MCU nodes");
     sub->add_flag("--json", a->json,
                   "print summary.json on stdout instead of the summary and verdict lines");
     sub->add_flag("--no-report", a->no_report, "skip the figures (PNG) and index.html");
@@ -189,7 +198,7 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
             a->run.max_rerequests = 500;
         }
         pfr::run::install_stop_handlers();
-        auto meta = a->mode == "sil" ? run_sil(a->run, spec) : run_hil(a->run);
+        auto meta = a->mode == "sil" ? run_sil(a->run, spec) : run_hil(a->run, a->quiet);
         meta.tolerance_mil = a->tolerance_mil;
         const auto done = pfr::run::finish_run(a->run.out, meta, !a->no_report, links);
         const auto &log = done.log;

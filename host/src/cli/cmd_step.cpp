@@ -73,6 +73,8 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
     auto *sub = app.add_subcommand(
         "step", "One step from rest on one axis through SIL: completion time (first tick with "
                 "|E| < VALMIN on that joint), overshoot, final error");
+    sub->footer("Exit status: 0 the step completed; 1 it did not (the message says why) or an "
+                "error; 2 bad input (options, robot, a pose or target outside the joint limits).");
     sub->add_option("--axis", a->axis, "cartesian robot: axis x, y or z (a tip step in inches)")
         ->check(CLI::IsMember({"x", "y", "z"}));
     sub->add_option("--joint", a->joint, "a joint step on joint 1, 2 or 3 (radians; any robot)")

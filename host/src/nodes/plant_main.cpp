@@ -18,6 +18,9 @@ int main(int argc, char **argv) {
                  "publishes the sensor state for each tick and waits for its drive command "
                  "(lock-step), logs every message to OUT/run.lcmlog and its result to "
                  "OUT/plant.json."};
+    app.footer("Exit status: 0 the run completed; 1 it did not (OUT/plant.json says why) or an "
+               "error; 2 bad input; 130 interrupted (SIGINT, SIGTERM: log closed, plant.json "
+               "written).");
     pfr::run::add_run_options(&app, a);
     pfr::run::add_hil_options(&app, a);
     app.add_flag("--progress", progress, "a progress line on stderr every second");
