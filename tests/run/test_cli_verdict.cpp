@@ -193,6 +193,39 @@ TEST(RunInterruptCli, AKilledRunsPartLogIsReportedAsInterrupted) {
     EXPECT_TRUE(fs::exists(tmp / "rep/path_error.png"));
 }
 
+// GIVEN two runs (position and velocity method) WHEN `pfr report A B` THEN one page compares
+// them: the distance and the three planes overlaid (each series named after its run in the
+// CSV), a table with each run's verdict, hash and a link to its own report; a missing run is
+// bad input (exit 2) and nothing is written.
+TEST(RunReportCompareCli, TwoRunsOnOnePage) {
+    TempDir tmp;
+    ASSERT_EQ(pfr({"run", "linear-1", "--out", tmp / "pos", "-q"}, tmp).status, 0);
+    ASSERT_EQ(
+        pfr({"run", "linear-1", "--method", "velocity", "--out", tmp / "vel", "-q", "--no-report"},
+            tmp)
+            .status,
+        0);
+    const Result r =
+        pfr({"report", tmp / "pos", tmp / "vel/run.lcmlog", "--out", tmp / "cmp"}, tmp);
+    ASSERT_EQ(r.status, 0) << r.out << r.err;
+    for (const char *f : {"compare_distance.png", "compare_plane_xy.png", "compare_plane_xz.png",
+                          "compare_plane_yz.png", "compare_distance.csv", "index.html"}) {
+        EXPECT_TRUE(fs::exists(tmp / ("cmp/" + std::string(f)))) << f;
+    }
+    const std::string csv = slurp(tmp / "cmp/compare_distance.csv");
+    EXPECT_NE(csv.find("pos (sil)"), std::string::npos);
+    EXPECT_NE(csv.find("vel (sil)"), std::string::npos);
+    const std::string html = slurp(tmp / "cmp/index.html");
+    for (const char *run : {"pos", "vel"}) {
+        const auto sum = read_json(tmp / (std::string(run) + "/summary.json"));
+        EXPECT_NE(html.find(sum.value("command_hash", std::string("?"))), std::string::npos);
+    }
+    EXPECT_NE(html.find("href=\"../pos/index.html\""), std::string::npos) << html;
+    const Result bad = pfr({"report", tmp / "pos", tmp / "nowhere", "--out", tmp / "bad"}, tmp);
+    EXPECT_EQ(bad.status, 2);
+    EXPECT_FALSE(fs::exists(tmp / "bad/index.html"));
+}
+
 // GIVEN --json WHEN a run ends THEN stdout is exactly its summary.json (one JSON document, no
 // summary or verdict lines), for scripts.
 TEST(RunJsonCli, StdoutIsTheSummary) {

@@ -3,7 +3,7 @@
 find_package(Threads REQUIRED)
 file(GLOB PFR_REPORT_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/host/include/pfr/report/*.hpp)
 add_library(pfr_report STATIC
-  decimate.cpp figures.cpp plot.cpp render.cpp synthetic.cpp ticks.cpp view3d.cpp
+  compare.cpp decimate.cpp figures.cpp plot.cpp render.cpp synthetic.cpp ticks.cpp view3d.cpp
   ${PFR_REPORT_HEADERS})
 target_include_directories(pfr_report PUBLIC ${PROJECT_SOURCE_DIR}/host/include)
 target_link_libraries(pfr_report PUBLIC pfr::opencv PRIVATE Threads::Threads pfr_io)

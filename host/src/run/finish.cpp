@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 
+#include "pfr/report/compare.hpp"
 #include "pfr/report/render.hpp"
 
 namespace pfr::run {
@@ -167,6 +169,84 @@ std::vector<std::string> render_report(const LogContents &log, const nlohmann::j
         }
     }
     return pfr::report::render_all(log.trace, out_dir, o);
+}
+
+std::vector<std::string> render_comparison(const std::vector<LogContents> &logs,
+                                           const std::vector<nlohmann::json> &summaries,
+                                           const std::vector<std::string> &labels,
+                                           const std::vector<std::string> &run_dirs,
+                                           const std::string &out_dir, double tolerance_mil) {
+    namespace rp = pfr::report;
+    namespace fs = std::filesystem;
+    std::vector<rp::ComparedRun> runs;
+    for (std::size_t i = 0; i < logs.size(); i++) {
+        runs.push_back({&logs[i].trace, labels.at(i)});
+    }
+    rp::Options o;
+    o.tolerance_in = tolerance_mil * 1e-3;
+    std::vector<std::pair<std::string, rp::Figure>> figs;
+    figs.emplace_back("compare_distance", rp::compare_distance_figure(runs, o));
+    figs.emplace_back("compare_plane_xy", rp::compare_plane_figure(runs, rp::Plane::xy, o));
+    figs.emplace_back("compare_plane_xz", rp::compare_plane_figure(runs, rp::Plane::xz, o));
+    figs.emplace_back("compare_plane_yz", rp::compare_plane_figure(runs, rp::Plane::yz, o));
+    std::vector<std::string> written;
+    for (auto &[stem, fig] : figs) {
+        const auto png = rp::encode_png(fig.render(), o.png_compression);
+        rp::write_file_atomic(out_dir + "/" + stem + ".png", png.data(), png.size());
+        rp::write_file_atomic(out_dir + "/" + stem + ".csv", fig.csv());
+        written.push_back(stem + ".png");
+        written.push_back(stem + ".csv");
+    }
+    std::ostringstream h;
+    std::string title = "pfr report: ";
+    for (std::size_t i = 0; i < labels.size(); i++) {
+        title += (i ? " vs " : "") + labels[i];
+    }
+    h << "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>" << rp::html_escape(title)
+      << "</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
+         "td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}td.l{text-align:left}"
+         "td.fail{color:#b00;font-weight:bold}td.pass{color:#070;font-weight:bold}"
+         "img{max-width:100%}</style></head><body>\n<h1>"
+      << rp::html_escape(title) << "</h1>\n<table><tr><th>run</th><th>mode</th><th>verdict</th>"
+      << "<th>outcome</th><th>peak at advances X, Y, Z (mil)</th><th>distance peak / RMS (mil)"
+      << "</th><th>completion (s)</th><th>ticks</th><th>command hash</th><th>report</th></tr>\n";
+    for (std::size_t i = 0; i < summaries.size(); i++) {
+        const auto &sm = summaries[i];
+        const std::string verdict = sm["verdict"].value("result", std::string("?"));
+        const auto pe = sm.value("peak_path_error_mil", nlohmann::json::array());
+        std::string peaks;
+        for (std::size_t a = 0; a < pe.size(); a++) {
+            peaks += (a ? ", " : "") + num(pe[a], 3);
+        }
+        std::string report = "-";
+        std::error_code ec;
+        const fs::path own = fs::path(run_dirs.at(i)) / "index.html";
+        if (fs::is_regular_file(own, ec)) {
+            const fs::path rel = fs::weakly_canonical(fs::absolute(own, ec), ec)
+                                     .lexically_relative(fs::weakly_canonical(out_dir, ec));
+            report = "<a href=\"" + rp::html_escape(rel.generic_string()) + "\">report</a>";
+        }
+        h << "<tr><td class=\"l\">" << rp::html_escape(labels[i]) << "</td><td>"
+          << rp::html_escape(sm.value("mode", std::string("?"))) << "</td><td class=\""
+          << (verdict == "pass" ? "pass" : "fail") << "\">" << rp::html_escape(verdict)
+          << "</td><td>" << rp::html_escape(sm.value("outcome", std::string("?"))) << "</td><td>"
+          << peaks << "</td><td>" << num(sm.value("peak_path_distance_mil", nlohmann::json()), 3)
+          << " / " << num(sm.value("rms_path_distance_mil", nlohmann::json()), 3) << "</td><td>"
+          << num(sm.value("completion_time_s", nlohmann::json()), 5) << "</td><td>"
+          << sm.value("ticks", 0) << "</td><td class=\"l\">"
+          << rp::html_escape(sm.value("command_hash", std::string())) << "</td><td>" << report
+          << "</td></tr>\n";
+    }
+    h << "</table>\n<p>Verdicts at " << num(nlohmann::json(tolerance_mil), 3)
+      << " mil per axis at waypoint advances.</p>\n";
+    for (const auto &[stem, fig] : figs) {
+        h << "<p><img src=\"" << stem << ".png\" alt=\"" << stem << "\"> <a href=\"" << stem
+          << ".csv\">" << stem << ".csv</a></p>\n";
+    }
+    h << "</body></html>\n";
+    rp::write_file_atomic(out_dir + "/index.html", h.str());
+    written.push_back("index.html");
+    return written;
 }
 
 } // namespace pfr::run

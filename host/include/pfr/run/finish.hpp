@@ -29,4 +29,15 @@ std::vector<std::string> render_report(const LogContents &log, const nlohmann::j
                                        const std::string &out_dir, const Links &links = {},
                                        const std::string &run_dir = "");
 
+// `pfr report A B ...`: several runs on one page in out_dir: compare_plane_{xy,xz,yz}.png and
+// compare_distance.png (each with its CSV; pfr::report::compare_*_figure) and index.html with a
+// table of their summaries (verdict, errors in mil, completion, ticks, command hash) linking each
+// run's own report when its directory has one. labels[i] names run i; run_dirs[i] is where its
+// log is. Returns the files written; throws std::runtime_error for an unwritable out_dir.
+std::vector<std::string> render_comparison(const std::vector<LogContents> &logs,
+                                           const std::vector<nlohmann::json> &summaries,
+                                           const std::vector<std::string> &labels,
+                                           const std::vector<std::string> &run_dirs,
+                                           const std::string &out_dir, double tolerance_mil);
+
 } // namespace pfr::run
