@@ -31,7 +31,11 @@ static void usage(FILE *f) {
         "                     --mode hil uses it; a pfr-mcu started by hand serves run after run)\n"
         "  -q, --quiet        no \"ready\" line (faults and errors are still reported)\n"
         "  -h, --help         this help\n"
-        "  --version          the version and the git commit it was built from\n");
+        "  --version          the version and the git commit it was built from\n"
+        "\n"
+        "pfr-mcu serves run after run until a signal ends it (SIGTERM: what pfr run and\n"
+        "--exit-with-parent send). Exit status: 1 an error (LCM cannot be opened,\n"
+        "--exit-with-parent with the parent already gone); 2 bad options.\n");
 }
 
 static int parse_prob(const char *s, double *out) {

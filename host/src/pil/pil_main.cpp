@@ -137,6 +137,9 @@ int main(int argc, char **argv) {
     app.add_option("--stats", stats_file, "write the bridge's counters as JSON to FILE at exit");
     app.add_flag("-v,--verbose", verbose, "a line on stderr per frame");
     app.set_version_flag("--version", "pfr-pil " PFR_VERSION_STRING);
+    app.footer("Exit status: 0 stopped by a signal (pfr run sends SIGTERM) with its --stats "
+               "written; 1 an error (QEMU or the serial port cannot be opened, the board's line "
+               "failed, the stats cannot be written); 2 bad options.");
     img->excludes(ser);
     icount->excludes(ser);
     qarg->excludes(ser);
