@@ -73,15 +73,24 @@ bool ctl_resume(ctl_t *c) {
     return seq_resume(&c->seq);
 }
 
+/* Every field of *out is written on every tick, as the memset of the whole struct that this
+ * replaces left them: joints >= num_joints all 0, and in a fault volt, err, done_first, done_count
+ * and underrun 0 (only padding bytes are not written: no output carries them). */
 void ctl_tick(ctl_t *c, const ctl_input_t *in, ctl_output_t *out) {
     const uint32_t nj = c->cfg.num_joints;
-    memset(out, 0, sizeof(*out));
+    const q16_t lim = c->cfg.pos_limit;
     out->tick = c->tick;
 
-    for (uint32_t j = 0; j < nj && c->seq.state != SEQ_FAULT; j++) {
-        if (in->pos[j] > c->cfg.pos_limit || in->pos[j] < -c->cfg.pos_limit) {
-            seq_set_fault(&c->seq, SEQ_FAULT_SENSOR_RANGE);
-        }
+    /* |pos| > lim as one unsigned compare: lim <= 16000 * 2^16 < 2^30 (validate), so pos + lim
+     * (mod 2^32) is in [0, 2*lim] exactly when pos is in [-lim, lim], and otherwise above 2*lim
+     * (pos > lim) or at least 2^31 + lim (pos < -lim, wrapped). */
+    const uint32_t span = 2u * (uint32_t)lim;
+    uint32_t out_of_range = 0u;
+    for (uint32_t j = 0; j < nj; j++) {
+        out_of_range |= ((uint32_t)in->pos[j] + (uint32_t)lim > span) ? 1u : 0u;
+    }
+    if (out_of_range != 0u) {
+        seq_set_fault(&c->seq, SEQ_FAULT_SENSOR_RANGE); /* no-op when already faulted */
     }
 
     if (c->seq.state == SEQ_FAULT) {
@@ -90,17 +99,23 @@ void ctl_tick(ctl_t *c, const ctl_input_t *in, ctl_output_t *out) {
             c->servo[j].c = in->pos[j];
             c->servo[j].cd = in->vel[j];
             c->servo[j].v = 0;
+            out->volt[j] = 0;
             out->ref[j] = c->seq.ramp[j].ref;
             out->model_pos[j] = in->pos[j];
+            out->err[j] = 0;
         }
+        out->done_first = 0u;
+        out->done_count = 0u;
+        out->underrun = false;
     } else {
-        const bool sample = (c->tick % c->cfg.sample_divider) == 0u;
+        const bool sample = c->phase == 0u;
         q16_t abs_err[CTL_MAX_JOINTS] = {0};
         for (uint32_t j = 0; j < nj; j++) {
+            servo_t *s = &c->servo[j];
             if (sample) {
-                servo_sample(&c->servo[j], &c->k[j], in->pos[j], in->vel[j]);
+                servo_sample(s, &c->k[j], in->pos[j], in->vel[j]);
             }
-            abs_err[j] = q16_abs_sat(servo_error(&c->servo[j], c->seq.ramp[j].ref));
+            abs_err[j] = q16_abs_sat(servo_error(s, c->seq.ramp[j].ref));
         }
         seq_events_t ev;
         seq_step(&c->seq, abs_err, out->ref, &ev);
@@ -114,18 +129,26 @@ void ctl_tick(ctl_t *c, const ctl_input_t *in, ctl_output_t *out) {
             }
         }
         for (uint32_t j = 0; j < nj; j++) {
-            servo_out_t so;
-            servo_drive(&c->servo[j], &c->k[j], out->ref[j], &so);
-            out->volt[j] = so.v;
-            out->err[j] = so.e;
-            out->model_pos[j] = c->servo[j].c;
+            servo_t *s = &c->servo[j];
+            out->volt[j] = servo_drive_v(s, &c->k[j], out->ref[j], &out->err[j]);
+            out->model_pos[j] = s->c;
         }
         out->done_first = ev.done_first;
         out->done_count = ev.done_count;
         out->underrun = ev.underrun;
     }
+    if (nj < CTL_MAX_JOINTS) { /* (the compiler makes this memsets: skip them when all run) */
+        for (uint32_t j = nj; j < CTL_MAX_JOINTS; j++) {
+            out->volt[j] = 0;
+            out->ref[j] = 0;
+            out->model_pos[j] = 0;
+            out->err[j] = 0;
+        }
+    }
     out->wp_index = c->seq.active;
     out->state = (uint32_t)c->seq.state;
     out->fault = (uint32_t)c->seq.fault;
     c->tick++;
+    /* phase == tick % sample_divider: +1 mod the divider, and 0 again when tick wraps at 2^32. */
+    c->phase = (c->phase + 1u == c->cfg.sample_divider || c->tick == 0u) ? 0u : c->phase + 1u;
 }

@@ -45,6 +45,7 @@ typedef struct {
     servo_t servo[CTL_MAX_JOINTS];
     seq_t seq;
     uint32_t tick;
+    uint32_t phase; /* tick % cfg.sample_divider, kept by ctl_tick (a countdown, no division) */
 } ctl_t;
 
 /* Validates cfg and sets up with the motors at `initial` (rad, num_joints entries): the model and

@@ -56,11 +56,23 @@ static inline q16_t q16_from_int(int32_t i) {
     return q16_sat64((int64_t)i * Q16_ONE);
 }
 
+/* a + b and a - b, saturated: the same values as q16_sat64 of the exact 64-bit sum, computed in
+ * 32 bits (on the Cortex-M3 an ADDS/SUBS and an overflow test instead of 64-bit compares). On
+ * overflow the exact result lies beyond the range on a's side: a + b overflows only when a and b
+ * share a sign, a - b only when they differ, so the sign of a picks Q16_MAX or Q16_MIN. */
 static inline q16_t q16_add_sat(q16_t a, q16_t b) {
-    return q16_sat64((int64_t)a + (int64_t)b);
+    int32_t r;
+    if (__builtin_add_overflow(a, b, &r)) {
+        return (a < 0) ? Q16_MIN : Q16_MAX;
+    }
+    return r;
 }
 static inline q16_t q16_sub_sat(q16_t a, q16_t b) {
-    return q16_sat64((int64_t)a - (int64_t)b);
+    int32_t r;
+    if (__builtin_sub_overflow(a, b, &r)) {
+        return (a < 0) ? Q16_MIN : Q16_MAX;
+    }
+    return r;
 }
 
 static inline q16_t q16_abs_sat(q16_t a) {
@@ -97,5 +109,42 @@ uint32_t fix_isqrt64_fast(uint64_t v);
 /* floor(a*b/c) for unsigned a (64-bit), b and c (32-bit, c != 0), with an exact 96-bit
  * intermediate; saturates to UINT64_MAX when the quotient does not fit. */
 uint64_t fix_muldiv_u64(uint64_t a, uint32_t b, uint32_t c);
+
+/* Unsigned 128-bit integers for exact comparisons of products (servo_sat_side), in portable C:
+ * every product is 32x32 -> 64 bits (one UMULL on the Cortex-M3, which has no __int128; the same
+ * code runs on the host, so the host tests check the target's arithmetic). value = hi*2^64 + lo. */
+typedef struct {
+    uint64_t hi, lo;
+} fix_u128_t;
+
+/* a*b, exact (< 2^96). */
+static inline fix_u128_t fix_mul_u64_u32(uint64_t a, uint32_t b) {
+    const uint32_t a0 = (uint32_t)a, a1 = (uint32_t)(a >> 32);
+    const uint64_t lo = (uint64_t)a0 * b;
+    const uint64_t mid = (uint64_t)a1 * b + (lo >> 32); /* <= (2^32-1)^2 + 2^32 - 1 < 2^64 */
+    const fix_u128_t r = {mid >> 32, (mid << 32) | (uint32_t)lo};
+    return r;
+}
+
+/* a^2, exact. */
+static inline fix_u128_t fix_sqr_u64(uint64_t a) {
+    const uint32_t a0 = (uint32_t)a, a1 = (uint32_t)(a >> 32);
+    const uint64_t p01 = (uint64_t)a0 * a1;
+    /* a^2 = a1^2 * 2^64 + p01 * 2^33 + a0^2, and p01 * 2^33 = (p01 >> 31) * 2^64 + (p01 << 33). */
+    const uint64_t lo = (uint64_t)a0 * a0 + (p01 << 33);
+    const uint64_t carry = (lo < (p01 << 33)) ? 1u : 0u;
+    const fix_u128_t r = {(uint64_t)a1 * a1 + (p01 >> 31) + carry, lo};
+    return r;
+}
+
+/* a * 2^s for s in [1, 63]; the caller shows a * 2^s < 2^128. */
+static inline fix_u128_t fix_u128_shl(fix_u128_t a, unsigned s) {
+    const fix_u128_t r = {(a.hi << s) | (a.lo >> (64u - s)), a.lo << s};
+    return r;
+}
+
+static inline bool fix_u128_lt(fix_u128_t a, fix_u128_t b) {
+    return a.hi < b.hi || (a.hi == b.hi && a.lo < b.lo);
+}
 
 #endif

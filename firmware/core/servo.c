@@ -40,7 +40,50 @@
  * median): ctl_tick ~80 ns, 938 instructions (callgrind), of which servo_drive ~188 per joint,
  * ~76 of them in fix_isqrt64_fast; with the 32-step digit recurrence it was ~170 ns and 1845.
  * On Cortex-M3 fix_isqrt64_fast is ~100 straight-line Thumb-2 instructions (UMULL, CLZ), the
- * recurrence ~800 (static counts from arm-none-eabi-objdump).
+ * recurrence ~800 (static counts from arm-none-eabi-objdump). With the saturation decided without
+ * the square root (below; issue 15) the cartesian circle's ctl_tick is 780 x86 instructions
+ * (callgrind, was 936) and 799 mean / 1368 max Cortex-M3 instructions (PIL, was 1158 / 1492).
+ *
+ * Deciding the saturation without the square root (servo_sat_side, used by servo_drive_v, i.e.
+ * by ctl_tick). With K2 = 10000 V is +-VSAT on ~99 % of ticks, and then only the side of a
+ * threshold matters, not X' itself. Notation (raw integers): ae = |E_raw|, ue = ae * 2^32,
+ * y = sqrt(ue) (real), sq24 = the exact path's rounded root, ak1 = ak1_q20 (>= 0, < 2^30.3),
+ * M = rshift_round(ak1*sq24, 28) >= 0, mag = min(M, Q16_MAX), xd = sg*mag with sg = -1 for E < 0
+ * and +1 otherwise, kc = q16_mul_sat(K, C'), xe = sat(xd - kc), L = rshift_round(K2*xe, 16),
+ * V = clamp(L, VSAT). Exactly what servo_drive computes; every step below is an equivalence.
+ *  (1) V = +VSAT <=> L >= VSAT <=> K2*xe >= N, N = VSAT*2^16 - 2^15 > 0 (for K2*xe >= 0, L is
+ *      floor((K2*xe + 2^15) / 2^16); for K2*xe < 0, L <= 0 < VSAT). Likewise, ties away from
+ *      zero being symmetric, V = -VSAT <=> K2*xe <= -N. K2 > 0, so with XH = ceil(N/K2)
+ *      (servo_consts_t.xe_sat): V = +VSAT <=> xe >= XH, V = -VSAT <=> xe <= -XH.
+ *  (2) If XH > Q16_MAX no q16 xe reaches it: V never saturates, sat_fast is false, and the fast
+ *      path is off. Otherwise XH in [1, Q16_MAX]. The clamp sat() to [Q16_MIN, Q16_MAX] is
+ *      monotone, fixes every q16 and moves only values beyond the range, so sat(x) >= t <=>
+ *      x >= t for t > Q16_MIN and sat(x) <= t <=> x <= t for t < Q16_MAX: with t = XH and t = -XH,
+ *      V = +VSAT <=> xd - kc >= XH and V = -VSAT <=> xd - kc <= -XH (xd - kc exact in int64).
+ * Multiplying by sg, with kcs = sg*kc (|kcs| <= 2^31): V = sg*VSAT ("toward")  <=> mag >= t1 = XH +
+ * kcs, V = -sg*VSAT ("away")   <=> mag <= t2 = kcs - XH   (t2 < t1: never both). (3) mag against an
+ * integer t: t1 <= 0: toward holds (mag >= 0). t1 > Q16_MAX: toward fails (mag <= Q16_MAX). Else
+ * mag >= t1 <=> M >= t1 <=> ak1*sq24 + 2^27 >= t1*2^28
+ *      <=> ak1*sq24 >= P1 = (2*t1 - 1)*2^27. Likewise t2 < 0: away fails; t2 >= Q16_MAX: away
+ *      holds; else mag <= t2 <=> M < t2 + 1 <=> ak1*sq24 < P2 = (2*t2 + 1)*2^27.
+ *  (4) sq24 rounds y to nearest (floor, +1 when ue > f^2 + f), and |sq24 - y| = 1/2 is
+ *      impossible ((f + 1/2)^2 is not an integer), so y - 1/2 < sq24 < y + 1/2. Hence
+ *      ak1*y >= P1 + ak1/2 implies ak1*sq24 >= P1 (strictly more when ak1 > 0; when ak1 = 0 the
+ *      premise fails since P1 > 0), and ak1*y <= P2 - ak1/2 implies ak1*sq24 < P2 (for ak1 = 0:
+ *      0 < P2). Both sides are >= 0, so squaring is exact: toward is certain when
+ *      4*ak1^2*ue >= (2*P1 + ak1)^2, away when 2*P2 >= ak1 and 4*ak1^2*ue <= (2*P2 - ak1)^2.
+ *      Neither certain: return 0 and take the square root (the linear band, plus X' within
+ *      ak1/2^29 < 2.6 LSB of a threshold; for the listing's gains < 0.2 LSB).
+ * Sizes: 4*ak1^2*ue = ak1^2 * ae * 2^34 < 2^60.6 * 2^31 * 2^34 = 2^125.7; 2*P1 + ak1 <
+ * 2^32 * 2^28 + 2^31 < 2^60.1, squared < 2^120.2; 2*P2 < 2^60. All in fix_u128_t, from 32x32
+ * products (fix_mul_u64_u32, fix_sqr_u64: three to five UMULLs on the Cortex-M3).
+ *
+ * What the fast path leaves stale: only s->xd (X' is not computed). Its one reader is
+ * servo_sample's adaptation test, guarded by adapt_km && !sw. servo_drive_v takes the fast path
+ * only when !adapt_km || sw; adapt_km is fixed at init and sw only goes false -> true between
+ * servo_resets (which write xd = 0). So whenever the adaptation reads s->xd, every drive since
+ * the last reset was exact and wrote it. No output carries X' (ctl_output_t has no X'; callers
+ * that want it call servo_drive, which is always exact).
  */
 
 static q16_t q16_clamp(int64_t v, q16_t lim) {
@@ -90,6 +133,11 @@ bool servo_consts_init(servo_consts_t *k, const servo_params_t *p, const ctl_con
     k->sample_ns = cfg->tick_ns * cfg->sample_divider; /* ctl_init keeps this < 2^32 */
     k->adapt_km = cfg->adapt_km != 0u;
     k->resync_always = cfg->resync_always != 0u;
+    /* ceil(N / K2), N = VSAT_raw*2^16 - 2^15 in (0, 2^40): see "Deciding the saturation". */
+    const int64_t n_sat = (int64_t)p->vsat * 65536 - 32768;
+    const int64_t xe_sat = (n_sat + (int64_t)p->k2 - 1) / (int64_t)p->k2;
+    k->sat_fast = xe_sat <= (int64_t)Q16_MAX;
+    k->xe_sat = k->sat_fast ? (q16_t)xe_sat : Q16_MAX;
     return true;
 }
 
@@ -101,6 +149,7 @@ void servo_reset(servo_t *s, const servo_consts_t *k, q16_t km, q16_t pos, q16_t
     s->km = km;
     s->kmt = kmt_of(km, k->tick_ns);
     s->ak1_q20 = ak1_of(km, k->vsat, k->k1);
+    s->dv_sat = q16_mul_q32(k->vsat, s->kmt);
     s->n = 0;
     s->sw = false;
 }
@@ -109,6 +158,7 @@ void servo_set_km(servo_t *s, const servo_consts_t *k, q16_t km) {
     s->km = km;
     s->kmt = kmt_of(km, k->tick_ns);
     s->ak1_q20 = ak1_of(km, k->vsat, k->k1);
+    s->dv_sat = q16_mul_q32(k->vsat, s->kmt);
 }
 
 /* The listing's KM re-estimate KS = |2*CR| / ((N*T)^2 * V), in integers:
@@ -163,8 +213,17 @@ void servo_sample(servo_t *s, const servo_consts_t *k, q16_t cr, q16_t crd) {
     s->n++;
 }
 
-void servo_drive(servo_t *s, const servo_consts_t *k, q16_t r, servo_out_t *out) {
-    const q16_t e = q16_sub_sat(r, s->c);
+/* The model C'' = KM*V over one tick with V held, given dv = q16_mul_q32(V, KM*tick). */
+static inline void propagate_dv(servo_t *s, const servo_consts_t *k, q16_t v, q16_t dv) {
+    const q16_t cd1 = q16_add_sat(s->cd, dv);
+    const int64_t dc = fix_rshift_round(((int64_t)s->cd + (int64_t)cd1) * k->half_t, 32u);
+    s->c = q16_sat64((int64_t)s->c + dc);
+    s->cd = cd1;
+    s->v = v;
+}
+
+/* V for E = e, the exact way (through sqrt|E|), and X'; no state change. */
+static inline q16_t exact_v(const servo_t *s, const servo_consts_t *k, q16_t e, q16_t *xd_out) {
     const uint64_t ue = (uint64_t)(uint32_t)q16_abs_sat(e) << 32;
     uint64_t sq24 = fix_isqrt64_fast(ue); /* sqrt|E| * 2^24, rounded to nearest below */
     if (ue > sq24 * sq24 + sq24) {
@@ -173,15 +232,75 @@ void servo_drive(servo_t *s, const servo_consts_t *k, q16_t r, servo_out_t *out)
     const q16_t mag = q16_sat64(fix_rshift_round(s->ak1_q20 * (int64_t)sq24, 28u));
     const q16_t xd = (e < 0) ? -mag : mag; /* mag >= 0 and <= Q16_MAX: negation is safe */
     const q16_t xe = q16_sub_sat(xd, q16_mul_sat(k->k, s->cd));
-    const q16_t v = q16_clamp(fix_rshift_round((int64_t)k->k2 * (int64_t)xe, 16u), k->vsat);
+    *xd_out = xd;
+    return q16_clamp(fix_rshift_round((int64_t)k->k2 * (int64_t)xe, 16u), k->vsat);
+}
 
-    const q16_t cd1 = q16_add_sat(s->cd, q16_mul_q32(v, s->kmt));
-    const int64_t dc = fix_rshift_round(((int64_t)s->cd + (int64_t)cd1) * k->half_t, 32u);
-    s->c = q16_sat64((int64_t)s->c + dc);
-    s->cd = cd1;
-    s->v = v;
+void servo_drive(servo_t *s, const servo_consts_t *k, q16_t r, servo_out_t *out) {
+    const q16_t e = q16_sub_sat(r, s->c);
+    q16_t xd;
+    const q16_t v = exact_v(s, k, e, &xd);
+    propagate_dv(s, k, v, q16_mul_q32(v, s->kmt));
     s->xd = xd;
     out->e = e;
     out->xd = xd;
     out->v = v;
+}
+
+int servo_sat_side(const servo_t *s, const servo_consts_t *k, q16_t e) {
+    if (!k->sat_fast) {
+        return 0;
+    }
+    /* Steps (2)-(4) of "Deciding the saturation" above; sg = sign(E), kcs = sg*K*C'. */
+    const int sg = (e < 0) ? -1 : 1;
+    const int64_t kc = q16_mul_sat(k->k, s->cd);
+    const int64_t kcs = (e < 0) ? -kc : kc;
+    const int64_t t1 = (int64_t)k->xe_sat + kcs; /* V = sg*VSAT  <=>  mag >= t1 */
+    const int64_t t2 = kcs - (int64_t)k->xe_sat; /* V = -sg*VSAT  <=>  mag <= t2 */
+    if (t1 <= 0) {
+        return sg;
+    }
+    if (t2 >= (int64_t)Q16_MAX) {
+        return -sg;
+    }
+    const uint32_t ak1 = (uint32_t)s->ak1_q20; /* < 2^30.3 */
+    const fix_u128_t lhs = /* 4 * ak1^2 * ue = ak1^2 * |E_raw| * 2^34 < 2^125.7 */
+        fix_u128_shl(fix_mul_u64_u32((uint64_t)ak1 * ak1, (uint32_t)q16_abs_sat(e)), 34u);
+    /* toward: t1 in [1, Q16_MAX], 2*P1 + ak1 < 2^60.1. away: t2 in [0, Q16_MAX - 1], 2*P2 < 2^60,
+     * certain only when 2*P2 >= ak1. The two are exclusive, so their order does not matter.
+     * (Trying first the side V took last tick measured no better: the drive chatters.) */
+    if (t1 <= (int64_t)Q16_MAX &&
+        !fix_u128_lt(lhs, fix_sqr_u64(((uint64_t)(2 * t1 - 1) << 28) + ak1))) {
+        return sg;
+    }
+    if (t2 < 0) {
+        return 0; /* mag >= 0 > t2, and not surely >= t1: the linear band (or undecided) */
+    }
+    const uint64_t p2 = (uint64_t)(2 * t2 + 1) << 28;
+    if (p2 >= ak1 && !fix_u128_lt(fix_sqr_u64(p2 - ak1), lhs)) {
+        return -sg;
+    }
+    return 0;
+}
+
+q16_t servo_drive_v(servo_t *s, const servo_consts_t *k, q16_t r, q16_t *e_out) {
+    const q16_t e = q16_sub_sat(r, s->c);
+    /* s->xd is read only by servo_sample's adaptation while it runs (adapt_km && !sw): then X' is
+     * always computed, so a stale s->xd never reaches it ("What the fast path leaves stale"). */
+    const int side = (!k->adapt_km || s->sw) ? servo_sat_side(s, k, e) : 0;
+    q16_t v, dv;
+    if (side != 0) {
+        /* dv = q16_mul_q32(+-VSAT, kmt) = +-dv_sat: rounding ties away from zero is odd, and
+         * |VSAT * kmt| >> 32 < 2^24 never saturates. */
+        v = (side > 0) ? k->vsat : -k->vsat;
+        dv = (side > 0) ? s->dv_sat : -s->dv_sat;
+    } else {
+        q16_t xd;
+        v = exact_v(s, k, e, &xd);
+        dv = q16_mul_q32(v, s->kmt);
+        s->xd = xd;
+    }
+    propagate_dv(s, k, v, dv);
+    *e_out = e;
+    return v;
 }

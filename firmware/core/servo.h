@@ -21,6 +21,12 @@ typedef struct {
     uint32_t sample_ns; /* T = tick * sample_divider, ns */
     bool adapt_km;
     bool resync_always; /* resync every T, not only while |V| >= VALMIN */
+    /* The saturation thresholds of X'E = X' - K*C' (servo.c, "Deciding the saturation"):
+     * V = +VSAT exactly when X'E >= xe_sat, V = -VSAT exactly when X'E <= -xe_sat;
+     * xe_sat = ceil((VSAT_raw * 2^16 - 2^15) / K2_raw). sat_fast: xe_sat <= Q16_MAX (X'E is a
+     * q16, so otherwise V never saturates) and servo_drive_v may decide V without sqrt|E|. */
+    q16_t xe_sat;
+    bool sat_fast;
 } servo_consts_t;
 
 /* Mutable state of one joint's computer model. */
@@ -33,6 +39,9 @@ typedef struct {
                         adaptation may overwrite a scheduled one at its next sample), rad/s^2 per V */
     q32_t kmt;       /* KM*tick: velocity change per volt per tick, (rad/s)/V; follows km */
     int64_t ak1_q20; /* A*K1 = sqrt(2*KM*VSAT)*K1 in Q.20; follows km (the listing's A does) */
+    q16_t dv_sat;    /* q16_mul_q32(VSAT, kmt): C' change of a tick at V = +VSAT; follows km
+                        (servo_drive_v's saturated ticks; kmt, ak1_q20 and dv_sat are set
+                        together by servo_reset and servo_set_km only) */
     uint32_t n;      /* samples taken (listing N) */
     bool sw;         /* adaptation finished (listing SW) */
 } servo_t;
@@ -64,5 +73,17 @@ static inline q16_t servo_error(const servo_t *s, q16_t r) {
     return q16_sub_sat(r, s->c);
 }
 void servo_drive(servo_t *s, const servo_consts_t *k, q16_t r, servo_out_t *out);
+
+/* The same tick as servo_drive for a caller that needs E and V only (ctl_tick): returns V, writes
+ * E to *e_out, and leaves s exactly as servo_drive would, except s->xd when the saturation was
+ * decided without X' (servo_sat_side != 0; never while the KM adaptation runs, the only reader of
+ * s->xd; see servo.c). Every output (E, V, C, C', s->v) equals servo_drive's bit for bit. */
+q16_t servo_drive_v(servo_t *s, const servo_consts_t *k, q16_t r, q16_t *e_out);
+
+/* Which way servo_drive's V saturates for the error e = R - C and the model state in s, decided
+ * from products (no square root): +1 when it is +VSAT, -1 when -VSAT, 0 when this cannot tell
+ * (V in the linear band, or X' within half an LSB of sqrt|E| of a threshold). Never wrong: a
+ * nonzero answer is servo_drive's V (proof in servo.c; tests/firmware/sat_decision_test.cpp). */
+int servo_sat_side(const servo_t *s, const servo_consts_t *k, q16_t e);
 
 #endif
