@@ -207,6 +207,87 @@ TEST(RunVerdict, FailsWhenTheRunDidNotCompleteOrWaypointsAreOutOfOrder) {
     }
 }
 
+// ---------------------------------------------------------------------------------------------
+// The drive per joint (summary.json): copper loss, peak current, the drive voltage's sign changes.
+
+// GIVEN 1000 ticks of 50 us (0.05 s) with motors of R = 0.91, 0.5 and 2.0 ohm recorded in the
+// run record: joint 1 at a constant 2 A driven +12 V throughout; joint 2 at 0 A driven +, +, 0,
+// -, -, + on its first six ticks and 0 V after; joint 3 at -3 A for the first 500 ticks, 0 after.
+LogContents drive_log() {
+    LogContents log;
+    log.info.path = "hand";
+    log.info.robot = "cartesian";
+    log.info.options_json =
+        R"({"motors": {"r_ohm": [0.91, 0.5, 2.0]}, "servo": {"vsat_v": [150, 150, 150]}})";
+    Trace &t = log.trace;
+    t.tick_s = 50e-6;
+    const double v2[6] = {5.0, 12.0, 0.0, -12.0, -0.5, 3.0};
+    for (uint64_t k = 0; k < 1000; k++) {
+        TraceSample s;
+        s.tick = k;
+        s.t = static_cast<double>(k) * t.tick_s;
+        s.current_a = {2.0, 0.0, k < 500 ? -3.0 : 0.0};
+        // joint 3: a dither of +-1 V (inside +-1 % of VSAT) for 100 ticks
+        s.volt = {12.0, k < 6 ? v2[k] : 0.0, k < 100 ? (k % 2 != 0 ? -1.0 : 1.0) : 0.0};
+        t.samples.push_back(s);
+    }
+    log.ticks = 1000;
+    log.final_state = "done";
+    return log;
+}
+
+TEST(RunDrive, CopperLossPeakCurrentAndSignChangesMatchTheHandCalculation) {
+    const auto j = make_summary(drive_log(), done_meta(1.0));
+    // THEN (hand calculation, rectangle rule, dt = 50 us) joint 1: 2^2 x 0.91 ohm (Goodway 1987,
+    // Table 3.1's R) x 0.05 s = 0.182 J; joint 2: no current, 0 J; joint 3: 3^2 x 2 ohm x 500 x
+    // 50 us = 0.45 J.
+    const auto cl = j["copper_loss_j"].get<std::vector<double>>();
+    ASSERT_EQ(cl.size(), 3u);
+    EXPECT_NEAR(cl[0], 0.182, 1e-12);
+    EXPECT_EQ(cl[1], 0.0);
+    EXPECT_NEAR(cl[2], 0.45, 1e-12);
+    EXPECT_EQ(j["peak_current_a"], nlohmann::json({2.0, 0.0, 3.0}));
+    // and +, +, 0, -, -, + is two changes (the zero skipped), 40 per s over the 0.05 s run; a
+    // constant sign none; 100 alternating ticks 99
+    EXPECT_EQ(j["drive_sign_changes"], nlohmann::json({0, 2, 99}));
+    const auto ps = j["drive_sign_changes_per_s"].get<std::vector<double>>();
+    ASSERT_EQ(ps.size(), 3u);
+    EXPECT_EQ(ps[0], 0.0);
+    EXPECT_NEAR(ps[1], 40.0, 1e-9);
+    EXPECT_NEAR(ps[2], 99 / 0.05, 1e-9);
+    // and through the +-1.5 V band (1 % of VSAT): 5, 12, 0, -12, -0.5, 3 reverses twice (-0.5 is
+    // inside the band), the +-1 V dither never
+    EXPECT_EQ(j["drive_reversals"], nlohmann::json({0, 2, 0}));
+    EXPECT_NEAR(j["drive_reversals_per_s"][1].get<double>(), 40.0, 1e-9);
+}
+
+TEST(RunDrive, ASampleStandsForTheTicksUntilTheNextOne) {
+    // GIVEN a trace sampled at ticks 0 and 2 of 4 (decimated, or a recording with a gap): 1 A,
+    // then 2 A, R = 0.91 ohm
+    LogContents log = drive_log();
+    log.trace.samples.resize(2);
+    log.trace.samples[0].current_a = {1.0, 0.0, 0.0};
+    log.trace.samples[1].tick = 2;
+    log.trace.samples[1].current_a = {2.0, 0.0, 0.0};
+    log.ticks = 4;
+    // THEN each current holds until the next sample: (1 x 2 + 4 x 2) x 0.91 x 50 us
+    const auto j = make_summary(log, done_meta(1.0));
+    EXPECT_NEAR(j["copper_loss_j"][0].get<double>(), 10 * 0.91 * 50e-6, 1e-15);
+}
+
+TEST(RunDrive, NoMotorsRecordedNoCopperLossButTheRest) {
+    // GIVEN a run record without "motors" (a log from before they were recorded)
+    LogContents log = drive_log();
+    log.info.options_json = "{}";
+    const auto j = make_summary(log, done_meta(1.0));
+    // THEN the copper loss is null per joint (no guess at R), the rest as measured
+    EXPECT_EQ(j["copper_loss_j"].dump(), "[null,null,null]"); // as summary.json has it
+    EXPECT_EQ(j["peak_current_a"], nlohmann::json({2.0, 0.0, 3.0}));
+    EXPECT_EQ(j["drive_sign_changes"], nlohmann::json({0, 2, 99}));
+    // and no VSAT recorded: no band, so no reversals (null)
+    EXPECT_EQ(j["drive_reversals"].dump(), "[null,null,null]");
+}
+
 TEST(RunVerdict, ToleranceMustBeFiniteAndPositive) {
     for (double bad : {0.0, -1.0, std::nan(""), HUGE_VAL}) {
         try {

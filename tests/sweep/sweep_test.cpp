@@ -125,6 +125,53 @@ TEST(SweepCheck, UnknownKeyEmptyOrBadValueNamed) {
     }
 }
 
+// GIVEN two shards of a two-run grid whose rows have the drive metrics WHEN one shard's rows lose
+// them (a sweep.json written by a pfr before them) THEN merge refuses the mix naming that shard;
+// two old shards still merge (without the keys, their CSV cells empty), two new ones keep them.
+TEST(SweepMerge, OldShardsReadableAMixRefused) {
+    pfr::run::SweepGrid g;
+    g.kind = "grid";
+    g.base = {"circle"};
+    g.axes = {{"interval", {"0.004", "0.008"}}};
+    std::vector<pfr::run::SweepRow> rows(2);
+    for (std::size_t i = 0; i < 2; i++) {
+        rows[i].index = i;
+        rows[i].outcome = "done";
+        rows[i].verdict = "pass";
+        rows[i].copper_loss_j = {1.5, 0.25, NAN};
+        rows[i].peak_current_a = {10.0, 5.0, 1.0};
+        rows[i].drive_sign_changes = {100, 7 + i, 0};
+        rows[i].drive_sign_changes_per_s = {50.0, 3.5, 0.0};
+    }
+    auto shard = [&](std::size_t k, bool old) {
+        auto j = pfr::run::sweep_json(g, {rows[k - 1]}, k, 2);
+        if (old) {
+            for (const char *key : {"copper_loss_j", "peak_current_a", "drive_sign_changes",
+                                    "drive_sign_changes_per_s"}) {
+                j["rows"][0].erase(key);
+            }
+        }
+        return j;
+    };
+    const std::vector<std::string> names = {"s1/sweep.json", "s2/sweep.json"};
+    const auto fresh = pfr::run::merge_sweeps({shard(1, false), shard(2, false)}, names);
+    EXPECT_EQ(fresh.dump(), pfr::run::sweep_json(g, rows).dump()); // NaN != NaN: the bytes
+    EXPECT_EQ(fresh["rows"][1]["drive_sign_changes"], nlohmann::json({100, 8, 0}));
+    EXPECT_EQ(fresh["rows"][0]["copper_loss_j"].dump(), "[1.5,0.25,null]");
+    try {
+        pfr::run::merge_sweeps({shard(1, false), shard(2, true)}, names);
+        ADD_FAILURE() << "a mix of old and new shards merged";
+    } catch (const std::invalid_argument &e) {
+        EXPECT_EQ(std::string(e.what()).rfind("s2/sweep.json: rows without copper_loss_j", 0), 0u)
+            << e.what();
+    }
+    const auto old = pfr::run::merge_sweeps({shard(1, true), shard(2, true)}, names);
+    EXPECT_FALSE(old["rows"][0].contains("copper_loss_j")) << old.dump();
+    const auto csv = pfr::run::sweep_csv(g, pfr::run::rows_from_json(old));
+    EXPECT_NE(csv.find(",copper_loss_x_j,"), std::string::npos) << csv;
+    EXPECT_NE(csv.find(",,,,,,,,,,,,\n"), std::string::npos) << csv; // 12 empty cells per row
+}
+
 // ---- the CLI -------------------------------------------------------------------------------
 
 // GIVEN the small interval grid WHEN run with --jobs 1 and --jobs 2 THEN sweep.json and sweep.csv
@@ -213,6 +260,24 @@ TEST(SweepCli, RowEqualsPfrRun) {
     EXPECT_EQ(row["peak_path_distance_in"], sum["peak_path_distance_in"]);
     EXPECT_EQ(row["rms_path_distance_in"], sum["rms_path_distance_in"]);
     EXPECT_EQ(row["every_waypoint_once_in_order"], sum["every_waypoint_once_in_order"]);
+    // and the same drive metrics, per joint; the circle moves every joint (from home to z = 0.5,
+    // then around in x and y), so each has a copper loss > 0 (R recorded: the robot file's).
+    for (const char *k :
+         {"copper_loss_j", "peak_current_a", "drive_sign_changes", "drive_sign_changes_per_s"}) {
+        ASSERT_TRUE(sum.contains(k)) << k;
+        EXPECT_EQ(row[k], sum[k]) << k;
+    }
+    for (std::size_t j = 0; j < 3; j++) {
+        EXPECT_GT(sum["copper_loss_j"][j].get<double>(), 0.0) << j;
+        EXPECT_GT(sum["peak_current_a"][j].get<double>(), 0.0) << j;
+        EXPECT_GT(sum["drive_sign_changes"][j].get<uint64_t>(), 0u) << j;
+    }
+    // The CSV has them too: copper_loss_x_j as %.6g of the row's.
+    const std::string csv = slurp(t / "g/sweep.csv");
+    EXPECT_NE(csv.find(",copper_loss_x_j,"), std::string::npos) << csv;
+    char x[32];
+    std::snprintf(x, sizeof x, ",%.6g,", row["copper_loss_j"][0].get<double>());
+    EXPECT_NE(csv.find(x), std::string::npos) << x << " in " << csv;
 }
 
 // GIVEN --run-reports WHEN a grid runs THEN each run leaves what `pfr run` leaves in

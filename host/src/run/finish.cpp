@@ -42,6 +42,11 @@ std::string num(const nlohmann::json &v, int digits) {
     return b;
 }
 
+// "a, b, c" of a summary's per-joint array of three ("?" for a null).
+std::string joints3(const nlohmann::json &a, int digits) {
+    return num(a[0], digits) + ", " + num(a[1], digits) + ", " + num(a[2], digits);
+}
+
 // index.html's opening: the verdict and the figures a person judges the run by, in mil.
 void add_headline(pfr::report::Options &o, const nlohmann::json &summary) {
     const auto v = summary.value("verdict", nlohmann::json::object());
@@ -69,6 +74,25 @@ void add_headline(pfr::report::Options &o, const nlohmann::json &summary) {
                                               : ", not each once in order"));
     const double tc = summary.value("completion_time_s", -1.0);
     h.emplace_back("completion time", tc >= 0 ? num(tc, 5) + " s" : "not completed");
+    // The drive per joint (summary.json's copper_loss_j, peak_current_a, drive_sign_changes*):
+    // what a servo profile costs besides its path error.
+    const auto cl = summary.value("copper_loss_j", nlohmann::json());
+    if (cl.is_array() && cl.size() == 3) {
+        const bool known = cl[0].is_number() || cl[1].is_number() || cl[2].is_number();
+        h.emplace_back("copper loss, I^2 R over every tick (joints 1, 2, 3)",
+                       known ? joints3(cl, 6) + " J"
+                             : "unknown (the log records no motor resistance)");
+    }
+    const auto pc = summary.value("peak_current_a", nlohmann::json());
+    if (pc.is_array() && pc.size() == 3) {
+        h.emplace_back("peak |current| (joints 1, 2, 3)", joints3(pc, 4) + " A");
+    }
+    const auto sc = summary.value("drive_sign_changes", nlohmann::json());
+    const auto scs = summary.value("drive_sign_changes_per_s", nlohmann::json());
+    if (sc.is_array() && sc.size() == 3 && scs.is_array() && scs.size() == 3) {
+        h.emplace_back("drive voltage sign changes (joints 1, 2, 3)",
+                       joints3(sc, 10) + " (" + joints3(scs, 4) + " per s of simulated time)");
+    }
 }
 
 // Links to the run's raw files that exist in run_dir, relative to out_dir (the report may be
@@ -209,11 +233,18 @@ std::vector<std::string> render_comparison(const std::vector<LogContents> &logs,
          "img{max-width:100%}</style></head><body>\n<h1>"
       << rp::html_escape(title) << "</h1>\n<table><tr><th>run</th><th>mode</th><th>verdict</th>"
       << "<th>outcome</th><th>peak at advances X, Y, Z (mil)</th><th>distance peak / RMS (mil)"
-      << "</th><th>completion (s)</th><th>ticks</th><th>command hash</th><th>report</th></tr>\n";
+      << "</th><th>completion (s)</th><th>ticks</th><th>copper loss per joint (J)</th>"
+      << "<th>peak |current| per joint (A)</th><th>drive sign changes per joint (1/s)</th>"
+      << "<th>command hash</th><th>report</th></tr>\n";
     for (std::size_t i = 0; i < summaries.size(); i++) {
         const auto &sm = summaries[i];
         const std::string verdict = sm["verdict"].value("result", std::string("?"));
         const auto pe = sm.value("peak_path_error_mil", nlohmann::json::array());
+        // A summary from before the drive metrics (or without R: copper loss) shows "?".
+        auto per_joint = [&sm](const char *key, int digits) {
+            const auto a = sm.value(key, nlohmann::json());
+            return a.is_array() && a.size() == 3 ? joints3(a, digits) : std::string("?");
+        };
         std::string peaks;
         for (std::size_t a = 0; a < pe.size(); a++) {
             peaks += (a ? ", " : "") + num(pe[a], 3);
@@ -233,7 +264,9 @@ std::vector<std::string> render_comparison(const std::vector<LogContents> &logs,
           << peaks << "</td><td>" << num(sm.value("peak_path_distance_mil", nlohmann::json()), 3)
           << " / " << num(sm.value("rms_path_distance_mil", nlohmann::json()), 3) << "</td><td>"
           << num(sm.value("completion_time_s", nlohmann::json()), 5) << "</td><td>"
-          << sm.value("ticks", 0) << "</td><td class=\"l\">"
+          << sm.value("ticks", 0) << "</td><td>" << per_joint("copper_loss_j", 6) << "</td><td>"
+          << per_joint("peak_current_a", 4) << "</td><td>"
+          << per_joint("drive_sign_changes_per_s", 4) << "</td><td class=\"l\">"
           << rp::html_escape(sm.value("command_hash", std::string())) << "</td><td>" << report
           << "</td></tr>\n";
     }

@@ -13,6 +13,7 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <stdexcept>
 #include <unistd.h>
 #include <vector>
@@ -113,6 +114,92 @@ PathDistance path_distance(const Trace &tr) {
         r.rms_in = std::sqrt(sum2 / static_cast<double>(n));
     }
     return r;
+}
+
+// A per-joint value of the run record (options_json, written since the provenance of Issue 12):
+// section "motors", key "r_ohm" (the armature resistance, ohm), or "servo", "vsat_v"; nullopt
+// when the record has none (an older log, or a run made without a robot file) or not three finite
+// values >= 0. No guess: Table 3.1's 0.91 ohm is the thesis' only motor, but a robot file or --set
+// may have changed it.
+std::optional<Vec3> recorded_vec3(const nlohmann::json &cfg, const char *section, const char *key) {
+    if (!cfg.is_object() || !cfg.contains(section) || !cfg[section].is_object()) {
+        return std::nullopt;
+    }
+    const auto &r = cfg[section].value(key, nlohmann::json());
+    if (!r.is_array() || r.size() != 3) {
+        return std::nullopt;
+    }
+    Vec3 out{};
+    for (size_t j = 0; j < 3; j++) {
+        if (!r[j].is_number() || !std::isfinite(r[j].get<double>()) || r[j].get<double>() < 0) {
+            return std::nullopt;
+        }
+        out[j] = r[j].get<double>();
+    }
+    return out;
+}
+
+// The drive's cost and chatter per joint over the trace (see make_summary).
+struct DriveMetrics {
+    Vec3 copper_loss_j{NAN, NAN, NAN};  // NaN: R unknown
+    Vec3 peak_current_a{NAN, NAN, NAN}; // NaN: no samples
+    std::array<uint64_t, 3> sign_changes{0, 0, 0};
+    std::array<uint64_t, 3> reversals{0, 0, 0}; // through the +-1 % VSAT band
+    bool have_reversals = false;                // VSAT known
+};
+
+// Rectangle rule, left point: a sample's current holds from its tick to the next sample's (the
+// last's: to `ticks`), so with every tick sampled (a plant's log; a sweep's in-memory trace up to
+// its cap) each tick adds I(t_k)^2 R dt, dt = tick_s, over exactly [0, ticks * tick_s). A trace
+// with gaps or decimated counts each sample for the ticks it stands for. I is the armature current
+// at the tick's start (TraceSample::current_a, before the plant integrates that tick); A^2 ohm s
+// = J. Sign changes: a tick whose drive voltage is non-zero and of the other sign than the last
+// non-zero one (+, 0, - is one change), among the samples.
+// Reversals: the same with a band, a tick with V > h after the last V beyond the band was < -h, or
+// the reverse, h = 1 % of the joint's VSAT: the drive switching between the rails (the thesis'
+// chatter) counts each time; a linear loop's dither of a few LSB around 0 V does not.
+DriveMetrics drive_metrics(const Trace &tr, uint64_t ticks, const std::optional<Vec3> &r_ohm,
+                           const std::optional<Vec3> &vsat) {
+    DriveMetrics m;
+    std::array<double, 3> i2_ticks{0, 0, 0}; // sum of I^2 x ticks held, A^2
+    std::array<int, 3> last_sign{0, 0, 0}, last_side{0, 0, 0};
+    m.have_reversals = vsat.has_value();
+    const Vec3 band = vsat ? Vec3{0.01 * (*vsat)[0], 0.01 * (*vsat)[1], 0.01 * (*vsat)[2]}
+                           : Vec3{INFINITY, INFINITY, INFINITY};
+    const size_t n = tr.samples.size();
+    for (size_t i = 0; i < n; i++) {
+        const TraceSample &s = tr.samples[i];
+        const uint64_t until = i + 1 < n ? tr.samples[i + 1].tick : std::max(ticks, s.tick + 1);
+        const double held = until > s.tick ? static_cast<double>(until - s.tick) : 0.0;
+        for (size_t j = 0; j < 3; j++) {
+            const double cur = s.current_a[j];
+            i2_ticks[j] += cur * cur * held;
+            const double mag = std::fabs(cur);
+            if (std::isnan(m.peak_current_a[j]) || mag > m.peak_current_a[j]) {
+                m.peak_current_a[j] = mag;
+            }
+            const int sign = s.volt[j] > 0.0 ? 1 : (s.volt[j] < 0.0 ? -1 : 0);
+            if (sign != 0) {
+                if (last_sign[j] != 0 && sign != last_sign[j]) {
+                    m.sign_changes[j]++;
+                }
+                last_sign[j] = sign;
+            }
+            const int side = s.volt[j] > band[j] ? 1 : (s.volt[j] < -band[j] ? -1 : 0);
+            if (side != 0) {
+                if (last_side[j] != 0 && side != last_side[j]) {
+                    m.reversals[j]++;
+                }
+                last_side[j] = side;
+            }
+        }
+    }
+    if (r_ohm) {
+        for (size_t j = 0; j < 3; j++) {
+            m.copper_loss_j[j] = i2_ticks[j] * (*r_ohm)[j] * tr.tick_s;
+        }
+    }
+    return m;
 }
 
 // The verdict (see make_summary in outputs.hpp).
@@ -250,6 +337,31 @@ nlohmann::json make_summary(const LogContents &log, const RunMeta &meta) {
     j["peak_joint_error_model_rad"] = peak_model;
     // The largest step between consecutive joint waypoints (not counting the move from the start).
     j["max_joint_step_rad"] = max_step;
+    // The drive per joint: I^2 R over every tick (J; R the motors the run record names, null per
+    // joint when it names none), the peak |I| (A), and the drive voltage's sign changes (the
+    // bang-bang servo's chatter), also per second of simulated time. See drive_metrics.
+    const DriveMetrics dm = drive_metrics(tr, log.ticks, recorded_vec3(cfg, "motors", "r_ohm"),
+                                          recorded_vec3(cfg, "servo", "vsat_v"));
+    j["copper_loss_j"] = dm.copper_loss_j;
+    j["peak_current_a"] = dm.peak_current_a;
+    j["drive_sign_changes"] = dm.sign_changes;
+    nlohmann::json per_s = nlohmann::json::array();
+    for (size_t k = 0; k < 3; k++) {
+        per_s.push_back(sim_s > 0 ? static_cast<double>(dm.sign_changes[k]) / sim_s : NAN);
+    }
+    j["drive_sign_changes_per_s"] = per_s;
+    // The same through a band of +-1 % VSAT (null without the servo's VSAT in the record): the
+    // switching between the rails that costs copper and excites the mechanism, not a linear
+    // loop's dither around 0 V.
+    nlohmann::json rev = nlohmann::json::array(), rev_s = nlohmann::json::array();
+    for (size_t k = 0; k < 3; k++) {
+        rev.push_back(dm.have_reversals ? nlohmann::json(dm.reversals[k]) : nlohmann::json());
+        rev_s.push_back(dm.have_reversals && sim_s > 0
+                            ? nlohmann::json(static_cast<double>(dm.reversals[k]) / sim_s)
+                            : nlohmann::json());
+    }
+    j["drive_reversals"] = rev;
+    j["drive_reversals_per_s"] = rev_s;
     j["every_waypoint_once_in_order"] = in_order;
     j["waypoints_done"] = log.done_order.size();
     j["wall_time_s"] = meta.wall_time_s;

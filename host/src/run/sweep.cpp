@@ -71,6 +71,24 @@ double number_or_nan(const nlohmann::json &v) {
     return v.is_number() ? v.get<double>() : NAN;
 }
 
+// Three numbers of a per-joint key (null: NaN).
+std::array<double, 3> numbers3(const nlohmann::json &v) {
+    return {number_or_nan(v.at(0)), number_or_nan(v.at(1)), number_or_nan(v.at(2))};
+}
+
+// The drive metrics of a summary or a sweep.json row (the same keys); a row without them (a
+// sweep.json from before them) has drive_metrics false.
+void read_drive_metrics(SweepRow &row, const nlohmann::json &j) {
+    row.drive_metrics = j.contains("drive_sign_changes");
+    if (!row.drive_metrics) {
+        return;
+    }
+    row.copper_loss_j = numbers3(j.at("copper_loss_j"));
+    row.peak_current_a = numbers3(j.at("peak_current_a"));
+    row.drive_sign_changes = j.at("drive_sign_changes").get<std::array<uint64_t, 3>>();
+    row.drive_sign_changes_per_s = numbers3(j.at("drive_sign_changes_per_s"));
+}
+
 // A row from a run's summary.json (in memory or as written): the same keys either way.
 void fill_from_summary(SweepRow &row, const nlohmann::json &sum) {
     row.ticks = sum.at("ticks").get<uint64_t>();
@@ -82,6 +100,7 @@ void fill_from_summary(SweepRow &row, const nlohmann::json &sum) {
     row.verdict = sum.at("verdict").at("result").get<std::string>();
     row.peak_path_distance_in = number_or_nan(sum.at("peak_path_distance_in"));
     row.rms_path_distance_in = number_or_nan(sum.at("rms_path_distance_in"));
+    read_drive_metrics(row, sum);
 }
 
 SweepRow run_one(const SweepGrid &g, std::size_t index, const std::string &reports_dir) {
@@ -485,6 +504,12 @@ nlohmann::json sweep_json(const SweepGrid &g, const std::vector<SweepRow> &rows,
             row["rms_path_distance_in"] = r.rms_path_distance_in;
             row["every_waypoint_once_in_order"] = r.in_order;
             row["command_hash"] = r.command_hash;
+            if (r.drive_metrics) {
+                row["copper_loss_j"] = r.copper_loss_j; // NaN: null
+                row["peak_current_a"] = r.peak_current_a;
+                row["drive_sign_changes"] = r.drive_sign_changes;
+                row["drive_sign_changes_per_s"] = r.drive_sign_changes_per_s;
+            }
         }
         if (!r.message.empty()) {
             row["message"] = r.message;
@@ -525,6 +550,7 @@ std::vector<SweepRow> rows_from_json(const nlohmann::json &j) {
             r.rms_path_distance_in = number_or_nan(x.at("rms_path_distance_in"));
             r.in_order = x.at("every_waypoint_once_in_order").get<bool>();
             r.command_hash = x.at("command_hash").get<std::string>();
+            read_drive_metrics(r, x);
             rows.push_back(r);
         }
     } catch (const nlohmann::json::exception &e) {
@@ -545,7 +571,9 @@ std::string sweep_csv(const SweepGrid &g, const std::vector<SweepRow> &rows) {
     } else {
         o << ",rep,outcome,verdict,ticks,points,completion_time_s,peak_x_mil,peak_y_mil,"
              "peak_z_mil,peak_distance_mil,rms_distance_mil,every_waypoint_once_in_order,"
-             "command_hash\n";
+             "command_hash,copper_loss_x_j,copper_loss_y_j,copper_loss_z_j,peak_current_x_a,"
+             "peak_current_y_a,peak_current_z_a,sign_changes_x,sign_changes_y,sign_changes_z,"
+             "sign_changes_x_per_s,sign_changes_y_per_s,sign_changes_z_per_s\n";
     }
     auto g6 = [](double v) {
         char t[32];
@@ -568,7 +596,19 @@ std::string sweep_csv(const SweepGrid &g, const std::vector<SweepRow> &rows) {
           << fmt_mil(r.peak_path_error_in[0]) << "," << fmt_mil(r.peak_path_error_in[1]) << ","
           << fmt_mil(r.peak_path_error_in[2]) << "," << g6(r.peak_path_distance_in * 1e3) << ","
           << g6(r.rms_path_distance_in * 1e3) << "," << (r.in_order ? "true" : "false") << ","
-          << r.command_hash << "\n";
+          << r.command_hash;
+        for (const auto *v : {&r.copper_loss_j, &r.peak_current_a}) {
+            for (std::size_t k = 0; k < 3; k++) {
+                o << "," << (r.drive_metrics ? g6((*v)[k]) : "");
+            }
+        }
+        for (std::size_t k = 0; k < 3; k++) {
+            o << "," << (r.drive_metrics ? std::to_string(r.drive_sign_changes[k]) : "");
+        }
+        for (std::size_t k = 0; k < 3; k++) {
+            o << "," << (r.drive_metrics ? g6(r.drive_sign_changes_per_s[k]) : "");
+        }
+        o << "\n";
     }
     return o.str();
 }
@@ -582,6 +622,8 @@ nlohmann::json merge_sweeps(const std::vector<nlohmann::json> &shards,
     std::size_t n_expected = 0;
     std::vector<SweepRow> all;
     std::set<std::string> seen_shards;
+    std::string metrics_from; // the first shard with rows, and whether they had drive metrics
+    bool metrics = true;
     for (std::size_t s = 0; s < shards.size(); s++) {
         const auto &j = shards[s];
         const std::string &name = names.at(s);
@@ -607,6 +649,25 @@ nlohmann::json merge_sweeps(const std::vector<nlohmann::json> &shards,
             throw std::invalid_argument(name + ": shard " + spec + " given twice");
         }
         const auto rows = rows_from_json(j);
+        // A shard from a pfr before the drive metrics beside one after: its rows would lack them
+        // and the merge would be neither sweep. Refused (rerun it, or merge old shards alone).
+        if (j.at("grid").value("kind", std::string()) != "steps" && !rows.empty()) {
+            if (metrics_from.empty()) {
+                metrics_from = name;
+                metrics = rows.front().drive_metrics;
+            }
+            for (const auto &r : rows) {
+                if (r.drive_metrics != metrics) {
+                    const std::string &without = metrics ? name : metrics_from;
+                    const std::string &with = metrics ? metrics_from : name;
+                    throw std::invalid_argument(
+                        without +
+                        ": rows without copper_loss_j, peak_current_a and "
+                        "drive_sign_changes (a sweep.json of a pfr before them) beside " +
+                        with + "'s with them: merge shards of one pfr (rerun the older)");
+                }
+            }
+        }
         all.insert(all.end(), rows.begin(), rows.end());
     }
     if (seen_shards.size() != n_expected) {

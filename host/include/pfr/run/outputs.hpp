@@ -44,6 +44,9 @@ nlohmann::json read_bridge_stats(const std::string &path);
 // (what does not fail it: the distance between advances above the tolerance)}. A run fails when
 // its outcome is not done, when not every waypoint was done once in order, or when the path
 // error at advances (peak_path_error_in, the thesis' criterion) exceeds the tolerance on an axis.
+// Per joint also the drive: copper_loss_j (I^2 R summed over every tick x tick_s, R the run
+// record's motors' r_ohm, null without them), peak_current_a, drive_sign_changes and
+// drive_sign_changes_per_s (the drive voltage's sign against the last non-zero one).
 nlohmann::json make_summary(const LogContents &log, const RunMeta &meta);
 
 // Creates DIR (and its parents) if missing and checks a file can be written in it; throws

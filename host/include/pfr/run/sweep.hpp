@@ -67,6 +67,15 @@ struct SweepRow {
     std::string verdict;                // pass or fail (summary.json's verdict.result), or empty
     double peak_path_distance_in = NAN; // tip to the desired path, every tick (NaN: none)
     double rms_path_distance_in = NAN;
+    // The drive per joint (summary.json's keys of the same names: copper_loss_j NaN when the
+    // run's motor resistance is unknown or it never ran; peak_current_a NaN when no tick ran).
+    // drive_metrics is false for a row read from a sweep.json written before these existed: it
+    // then has none of them (sweep_json leaves the keys out, sweep_csv the cells empty).
+    bool drive_metrics = true;
+    std::array<double, 3> copper_loss_j{NAN, NAN, NAN};
+    std::array<double, 3> peak_current_a{NAN, NAN, NAN};
+    std::array<uint64_t, 3> drive_sign_changes{};
+    std::array<double, 3> drive_sign_changes_per_s{NAN, NAN, NAN};
     double thesis_s = NAN; // steps: Table 4.2's time for this step and axis
     std::string report;    // the run's own index.html relative to the sweep's --out, if written
 };
@@ -117,10 +126,13 @@ nlohmann::json sweep_json(const SweepGrid &g, const std::vector<SweepRow> &rows,
 std::vector<SweepRow> rows_from_json(const nlohmann::json &j); // throws std::invalid_argument
 // sweep.csv: one line per run: index, the axis values, rep, outcome, verdict, ticks, points,
 // completion_time_s, peak path error X/Y/Z in mil, peak and RMS distance in mil, in order,
-// command_hash (steps: index, step, axis, outcome, time_s, thesis_s, deviation_pct).
+// command_hash, then per joint x, y, z: copper_loss_*_j, peak_current_*_a, sign_changes_*,
+// sign_changes_*_per_s (empty cells: null, or a row from before them) (steps: index, step,
+// axis, outcome, time_s, thesis_s, deviation_pct).
 std::string sweep_csv(const SweepGrid &g, const std::vector<SweepRow> &rows);
 
-// Merges shards' sweep.json: the same grid and format version in all, every run exactly once.
+// Merges shards' sweep.json: the same grid and format version in all, every run exactly once,
+// and rows with the drive metrics in all shards or in none (shards written by one pfr).
 // Throws std::invalid_argument naming the file (first of `names`) at fault.
 nlohmann::json merge_sweeps(const std::vector<nlohmann::json> &shards,
                             const std::vector<std::string> &names);
