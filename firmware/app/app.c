@@ -76,6 +76,7 @@ void app_on_config(app_t *a, const pfr_mcu_config_t *m, pfr_mcu_status_t *status
     cfg.tstep_ticks = (uint32_t)m->tstep_ticks;
     cfg.adapt_km = m->adapt_km ? 1u : 0u;
     cfg.resync_always = m->resync_always ? 1u : 0u;
+    cfg.profile = (uint32_t)(uint8_t)m->profile; /* ctl_init rejects one it does not know */
     cfg.valmin = m->valmin;
     cfg.pos_limit = m->pos_limit;
     for (uint32_t j = 0; j < cfg.num_joints; j++) {
@@ -84,6 +85,8 @@ void app_on_config(app_t *a, const pfr_mcu_config_t *m, pfr_mcu_status_t *status
         cfg.joint[j].k2 = m->k2[j];
         cfg.joint[j].km = m->km[j];
         cfg.joint[j].vsat = m->vsat[j];
+        cfg.joint[j].alpha = m->alpha[j];
+        cfg.joint[j].omega = m->omega[j];
     }
     const uint32_t wd = a->watchdog_us;
     const int32_t trips = a->watchdog_trips, rej = a->rx_rejected, stale = a->rx_stale;

@@ -15,11 +15,15 @@
 #define SEQ_FIFO_LEN 64
 
 /* Bump when ctl_config_t changes layout or meaning; ctl_init rejects any other version.
- * 2: resync_always. */
-#define CTL_CONFIG_VERSION 2u
+ * 2: resync_always. 3: profile, and alpha, omega per joint. */
+#define CTL_CONFIG_VERSION 3u
 
 typedef enum { SEQ_METHOD_POSITION = 0, SEQ_METHOD_VELOCITY = 1 } seq_method_t;
 typedef enum { SEQ_EXC_STEP = 0, SEQ_EXC_RAMP = 1 } seq_excitation_t;
+/* The servo's velocity profile (servo.c): the thesis' bang-bang on K1's parabola, or the
+ * proximate time-optimal servo (PTOS: a parabola at the decel fraction alpha far from the target, a
+ * linear loop of natural frequency omega near it). */
+typedef enum { SERVO_PROFILE_THESIS = 0, SERVO_PROFILE_PTOS = 1 } servo_profile_t;
 
 /* Per-joint servo gains (the thesis' computer model, Ch. III.B). */
 typedef struct {
@@ -28,6 +32,9 @@ typedef struct {
     q16_t k2; /* amplifier gain K2, V per rad/s; default 10000 */
     q16_t km; /* model motor constant KM, rad/s^2 per V; default 59.29 / 90.25 / 77.44; (0, 1000] */
     q16_t vsat; /* amplifier saturation VSAT, V; default 150; (0, 200] */
+    /* PTOS only (the thesis profile ignores them): */
+    q16_t alpha; /* decel fraction: the curve brakes at alpha*KM*VSAT; default 0.9; [1/64, 1] */
+    q16_t omega; /* linear-zone natural frequency, rad/s; default 2000; [1, 20000] */
 } servo_params_t;
 
 typedef struct {
@@ -41,6 +48,9 @@ typedef struct {
     uint32_t tv_ticks;       /* RAMP rise time TV in ticks; default 150 (7.5 ms); >= 1 */
     uint32_t tstep_ticks;    /* velocity method: ticks per waypoint; default 160 (8 ms); >= 1 */
     uint32_t adapt_km;       /* 1: the listing's KM re-estimation in SAMPLE; default 0 (off) */
+    uint32_t profile;        /* servo_profile_t; default thesis. PTOS resynchronises the model
+                                every T whatever resync_always says (its linear zone holds a target
+                                with |V| < VALMIN) and feeds a RAMP's rate forward */
     uint32_t resync_always;  /* 1: resynchronise the model every T whatever the drive; default 0:
                                 the listing, no resync while |V| < VALMIN (a model at rest on its
                                 target is then never corrected: fine for the decoupled cartesian
@@ -51,7 +61,8 @@ typedef struct {
 } ctl_config_t;
 
 /* Fills cfg with the defaults of the ROBSIM2T listing (App. C): K=1, K1=0.6, K2=10000,
- * KM=59.29/90.25/77.44, VSAT=150 V, VALMIN=0.001, TV=0.0075 s at a 50 us tick, T=250 us. */
+ * KM=59.29/90.25/77.44, VSAT=150 V, VALMIN=0.001, TV=0.0075 s at a 50 us tick, T=250 us; the
+ * thesis profile (PTOS's alpha 0.9, omega 2000 rad/s set but unused). */
 void ctl_config_default(ctl_config_t *cfg);
 
 #endif

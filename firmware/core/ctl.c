@@ -130,7 +130,8 @@ void ctl_tick(ctl_t *c, const ctl_input_t *in, ctl_output_t *out) {
         }
         for (uint32_t j = 0; j < nj; j++) {
             servo_t *s = &c->servo[j];
-            out->volt[j] = servo_drive_v(s, &c->k[j], out->ref[j], &out->err[j]);
+            out->volt[j] =
+                servo_drive_v(s, &c->k[j], out->ref[j], c->seq.ramp[j].vel, &out->err[j]);
             out->model_pos[j] = s->c;
         }
         out->done_first = ev.done_first;

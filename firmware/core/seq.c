@@ -28,6 +28,8 @@ void seq_init(seq_t *s, const ctl_config_t *cfg, const q16_t *initial) {
     s->excitation = cfg->excitation;
     s->tv_ticks = cfg->tv_ticks;
     s->tstep_ticks = cfg->tstep_ticks;
+    s->tick_ns = cfg->tick_ns;
+    s->feed_rate = cfg->profile == (uint32_t)SERVO_PROFILE_PTOS;
     s->valmin = cfg->valmin;
     s->pos_limit = cfg->pos_limit;
     s->active = SEQ_NONE;
@@ -120,8 +122,15 @@ bool seq_resume(seq_t *s) {
     return true;
 }
 
-static void ramp_begin(seq_ramp_t *r, q16_t to, uint32_t n) {
+/* rate = delta / (n * tick) in q16 rad/s: delta_raw * 1e9 / (n * tick_ns); |delta_raw| < 2^31,
+ * so the product is below 2^61; n * tick_ns < 2^31 * 2^20. One division per waypoint, only for
+ * the PTOS profile (feed_rate) and n > 1 (a ramp; n = 1 is a step, whose rate is an impulse). */
+static void ramp_begin(seq_ramp_t *r, q16_t to, uint32_t n, uint32_t tick_ns, bool feed_rate) {
     const int32_t delta = to - r->ref; /* both within +-pos_limit < 2^23: no overflow */
+    r->rate = 0;
+    if (feed_rate && n > 1u) {
+        r->rate = q16_sat64((int64_t)delta * 1000000000 / (int64_t)((uint64_t)n * tick_ns));
+    }
     r->n = n;
     r->q = delta / (int32_t)n;
     const int32_t rem = delta % (int32_t)n;
@@ -133,8 +142,10 @@ static void ramp_begin(seq_ramp_t *r, q16_t to, uint32_t n) {
 
 static void ramp_tick(seq_ramp_t *r, q16_t target) {
     if (r->left == 0u) {
+        r->vel = 0;
         return;
     }
+    r->vel = r->rate;
     r->ref += r->q;
     r->acc += (uint32_t)r->r;
     if (r->acc >= r->n) {
@@ -190,7 +201,7 @@ static void take_next(seq_t *s, seq_events_t *ev) {
         const uint32_t n = (s->excitation == (uint32_t)SEQ_EXC_RAMP) ? s->tv_ticks : 1u;
         for (uint32_t j = 0; j < s->num_joints; j++) {
             s->target[j] = wp[j];
-            ramp_begin(&s->ramp[j], wp[j], n);
+            ramp_begin(&s->ramp[j], wp[j], n, s->tick_ns, s->feed_rate);
             s->target_km[j] = km[j];
             s->km_new = s->km_new || km[j] != 0;
         }

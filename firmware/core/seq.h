@@ -39,6 +39,8 @@ typedef struct {
     uint32_t n;    /* ramp length, ticks */
     uint32_t acc;  /* remainder accumulator, 0..n-1 */
     uint32_t left; /* ticks still to go; 0 once ref == target */
+    q16_t rate;    /* delta / (n * tick), rad/s (0 for n = 1 and unless feed_rate) */
+    q16_t vel;     /* the reference's velocity this tick: rate while it moved, else 0 */
 } seq_ramp_t;
 
 typedef struct {
@@ -62,8 +64,9 @@ typedef struct {
     seq_state_t before_fault; /* state to return to when an EXTERNAL fault is cleared */
     uint32_t underruns;       /* ticks spent waiting on an empty FIFO */
     /* Copy of the settings it needs. */
-    uint32_t num_joints, method, excitation, tv_ticks, tstep_ticks;
+    uint32_t num_joints, method, excitation, tv_ticks, tstep_ticks, tick_ns;
     q16_t valmin, pos_limit;
+    bool feed_rate; /* keep ramp[].rate and vel (the PTOS profile feeds them forward) */
 } seq_t;
 
 #define SEQ_NONE UINT32_MAX

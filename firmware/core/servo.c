@@ -86,6 +86,31 @@
  * that want it call servo_drive, which is always exact).
  */
 
+/*
+ * PTOS (profile SERVO_PROFILE_PTOS; the proximate time-optimal servo of Workman 1987, Franklin,
+ * Powell and Workman, Digital Control of Dynamic Systems; not the thesis'). With a = KM*VSAT, the
+ * model's full-drive acceleration, and the decel fraction alpha in [1/64, 1]:
+ *
+ *   f(E) = lin_g * |E|                          for |E| <= yl   (the linear zone)
+ *   f(E) = sqrt(2*alpha*a*|E|) - voff           beyond          (the curve, braking at alpha*a)
+ *   X'   = sign(E) * f(E) + rd                  (rd: the RAMP reference's velocity, fed forward)
+ *   V    = LIMIT(+-VSAT, K2' * (X' - C'))
+ *
+ * The linear loop V = KM-scaled PD has natural frequency omega and damping zeta; f and its slope
+ * are continuous at yl only when zeta = 1/sqrt(2*alpha), so with h = sqrt(alpha/2) = 1/(2 zeta):
+ * lin_g = omega*h, K2' = omega/(KM*h) (V per rad/s), yl = a/omega^2 (where the linear drive
+ * saturates), voff = a*h/omega. K2' is finite (tens of V per rad/s for the listing's joints, not
+ * the thesis' K2 = 10000): near the curve the drive is linear, so the loop settles instead of
+ * chattering, and braking at alpha close to 1 costs sqrt((1 + alpha)/(2 alpha)) of the optimal
+ * time (1.027 at 0.9) for a double integrator. The curve's coefficient sqrt(2*alpha*a) is the
+ * thesis' A*K1 with K1 = sqrt(alpha) (ak1_q20). PTOS resynchronises the model every T whatever
+ * the drive (its linear zone holds a target with |V| < VALMIN, where the listing's rule would
+ * leave the model uncorrected) and never takes the sqrt-free saturation path (sat_fast: it is
+ * the thesis law's). Ranges: E, C', rd q16; f <= Q16_MAX by saturation; K2' * (X' - C') < 2^62;
+ * the constants and their rounding in ptos_of; tests/firmware/ptos_test.cpp checks the fixed
+ * point against the law in double within derived LSB bounds.
+ */
+
 static q16_t q16_clamp(int64_t v, q16_t lim) {
     if (v > (int64_t)lim) {
         return lim;
@@ -123,7 +148,27 @@ bool servo_consts_init(servo_consts_t *k, const servo_params_t *p, const ctl_con
         p->k2 <= 0 || p->k1 <= 0 || p->k1 > 2 * Q16_ONE || p->k < 0 || p->k > 10 * Q16_ONE) {
         return false;
     }
-    k->k1 = p->k1;
+    const bool ptos = cfg->profile == (uint32_t)SERVO_PROFILE_PTOS;
+    if (cfg->profile > (uint32_t)SERVO_PROFILE_PTOS ||
+        (ptos && (p->alpha < Q16_ONE / 64 || p->alpha > Q16_ONE || p->omega < Q16_ONE ||
+                  p->omega > 20000 * Q16_ONE))) {
+        return false;
+    }
+    k->profile = cfg->profile;
+    k->omega = p->omega;
+    /* h = sqrt(alpha/2) rounded: sqrt(alpha_raw * 2^15) = sqrt(alpha/2) * 2^16, in [0.088, 0.71].
+     */
+    k->h = 0;
+    if (ptos) {
+        const uint64_t x = (uint64_t)(uint32_t)p->alpha << 15;
+        uint64_t r = fix_isqrt64(x);
+        r += (x > r * r + r) ? 1u : 0u; /* to nearest (no ties: x is an integer) */
+        k->h = (q16_t)r;
+    }
+    k->lin_g = ptos ? q16_mul_sat(p->omega, k->h) : 0; /* <= 20000 * 0.71 */
+    /* The curve's coefficient is the thesis' A*K1 with K1 = sqrt(alpha) (braking at alpha*A^2/2).
+     */
+    k->k1 = ptos ? q16_sqrt(p->alpha) : p->k1;
     k->k = p->k;
     k->k2 = p->k2;
     k->vsat = p->vsat;
@@ -132,13 +177,36 @@ bool servo_consts_init(servo_consts_t *k, const servo_params_t *p, const ctl_con
     k->tick_ns = cfg->tick_ns;
     k->sample_ns = cfg->tick_ns * cfg->sample_divider; /* ctl_init keeps this < 2^32 */
     k->adapt_km = cfg->adapt_km != 0u;
-    k->resync_always = cfg->resync_always != 0u;
+    k->resync_always = cfg->resync_always != 0u || ptos;
     /* ceil(N / K2), N = VSAT_raw*2^16 - 2^15 in (0, 2^40): see "Deciding the saturation". */
     const int64_t n_sat = (int64_t)p->vsat * 65536 - 32768;
     const int64_t xe_sat = (n_sat + (int64_t)p->k2 - 1) / (int64_t)p->k2;
-    k->sat_fast = xe_sat <= (int64_t)Q16_MAX;
+    k->sat_fast = xe_sat <= (int64_t)Q16_MAX && !ptos;
     k->xe_sat = k->sat_fast ? (q16_t)xe_sat : Q16_MAX;
     return true;
+}
+
+/* PTOS's KM-dependent constants ("PTOS" below), truncated (the divisions floor). With
+ * a = KM*VSAT: x1 = km_raw*vsat_raw * 2^16 / omega_raw = (a/omega) * 2^32 (km_raw*vsat_raw <
+ * 2^49.5, x1 < 2^49.5 as omega >= 1); yl = x1 / omega_raw = (a/omega^2) in q16; voff = (a/omega)*h
+ * = (x1 >> 16) * h_raw >> 16 < 2^33.6 * 2^15.5: int64, then saturated; K2' = omega/(KM*h) =
+ * omega_raw * 2^16 / (KM*h)_raw, saturated (a gain beyond 32767 V per rad/s only at KM*h < 0.061
+ * with omega = 2000). */
+static void ptos_of(servo_t *s, const servo_consts_t *k) {
+    if (k->profile != (uint32_t)SERVO_PROFILE_PTOS) {
+        s->p_yl = 0;
+        s->p_voff = 0;
+        s->p_k2 = 0;
+        return;
+    }
+    const uint32_t om = (uint32_t)k->omega;
+    const uint64_t x1 = fix_muldiv_u64((uint64_t)(uint32_t)s->km * (uint32_t)k->vsat, 65536u, om);
+    const uint64_t yl = fix_muldiv_u64(x1, 1u, om);
+    s->p_yl = yl > (uint64_t)Q16_MAX ? Q16_MAX : (q16_t)yl;
+    s->p_voff = q16_sat64(fix_rshift_round((int64_t)(x1 >> 16) * k->h, 16u));
+    const q16_t kmh = q16_mul_sat(s->km, k->h);
+    const uint64_t k2 = kmh > 0 ? fix_muldiv_u64(om, 65536u, (uint32_t)kmh) : UINT64_MAX;
+    s->p_k2 = k2 > (uint64_t)Q16_MAX ? Q16_MAX : (q16_t)k2;
 }
 
 void servo_reset(servo_t *s, const servo_consts_t *k, q16_t km, q16_t pos, q16_t vel) {
@@ -146,12 +214,9 @@ void servo_reset(servo_t *s, const servo_consts_t *k, q16_t km, q16_t pos, q16_t
     s->cd = vel;
     s->v = 0;
     s->xd = 0;
-    s->km = km;
-    s->kmt = kmt_of(km, k->tick_ns);
-    s->ak1_q20 = ak1_of(km, k->vsat, k->k1);
-    s->dv_sat = q16_mul_q32(k->vsat, s->kmt);
     s->n = 0;
     s->sw = false;
+    servo_set_km(s, k, km);
 }
 
 void servo_set_km(servo_t *s, const servo_consts_t *k, q16_t km) {
@@ -159,6 +224,7 @@ void servo_set_km(servo_t *s, const servo_consts_t *k, q16_t km) {
     s->kmt = kmt_of(km, k->tick_ns);
     s->ak1_q20 = ak1_of(km, k->vsat, k->k1);
     s->dv_sat = q16_mul_q32(k->vsat, s->kmt);
+    ptos_of(s, k);
 }
 
 /* The listing's KM re-estimate KS = |2*CR| / ((N*T)^2 * V), in integers:
@@ -236,15 +302,43 @@ static inline q16_t exact_v(const servo_t *s, const servo_consts_t *k, q16_t e, 
     return q16_clamp(fix_rshift_round((int64_t)k->k2 * (int64_t)xe, 16u), k->vsat);
 }
 
-void servo_drive(servo_t *s, const servo_consts_t *k, q16_t r, servo_out_t *out) {
+/* PTOS's V for E = e with the reference moving at rd, and X'; no state change. */
+static inline q16_t ptos_v(const servo_t *s, const servo_consts_t *k, q16_t e, q16_t rd,
+                           q16_t *xd_out) {
+    const q16_t ae = q16_abs_sat(e);
+    q16_t f;
+    if (ae <= s->p_yl) {
+        f = q16_mul_sat(k->lin_g, ae); /* the linear zone */
+    } else {
+        const uint64_t ue = (uint64_t)(uint32_t)ae << 32;
+        uint64_t sq24 = fix_isqrt64_fast(ue);
+        if (ue > sq24 * sq24 + sq24) {
+            sq24++;
+        }
+        const q16_t mag = q16_sat64(fix_rshift_round(s->ak1_q20 * (int64_t)sq24, 28u));
+        f = mag > s->p_voff ? mag - s->p_voff : 0;
+    }
+    const q16_t xd = q16_add_sat((e < 0) ? -f : f, rd); /* f >= 0: negation is safe */
+    const q16_t xe = q16_sub_sat(xd, s->cd);
+    *xd_out = xd;
+    /* p_k2 * xe: both below 2^31 in magnitude, so the product is below 2^62. */
+    return q16_clamp(fix_rshift_round((int64_t)s->p_k2 * (int64_t)xe, 16u), k->vsat);
+}
+
+void servo_drive_ff(servo_t *s, const servo_consts_t *k, q16_t r, q16_t rd, servo_out_t *out) {
     const q16_t e = q16_sub_sat(r, s->c);
     q16_t xd;
-    const q16_t v = exact_v(s, k, e, &xd);
+    const q16_t v = (k->profile == (uint32_t)SERVO_PROFILE_PTOS) ? ptos_v(s, k, e, rd, &xd)
+                                                                 : exact_v(s, k, e, &xd);
     propagate_dv(s, k, v, q16_mul_q32(v, s->kmt));
     s->xd = xd;
     out->e = e;
     out->xd = xd;
     out->v = v;
+}
+
+void servo_drive(servo_t *s, const servo_consts_t *k, q16_t r, servo_out_t *out) {
+    servo_drive_ff(s, k, r, 0, out);
 }
 
 int servo_sat_side(const servo_t *s, const servo_consts_t *k, q16_t e) {
@@ -283,7 +377,13 @@ int servo_sat_side(const servo_t *s, const servo_consts_t *k, q16_t e) {
     return 0;
 }
 
-q16_t servo_drive_v(servo_t *s, const servo_consts_t *k, q16_t r, q16_t *e_out) {
+q16_t servo_drive_v(servo_t *s, const servo_consts_t *k, q16_t r, q16_t rd, q16_t *e_out) {
+    if (k->profile == (uint32_t)SERVO_PROFILE_PTOS) {
+        servo_out_t o;
+        servo_drive_ff(s, k, r, rd, &o);
+        *e_out = o.e;
+        return o.v;
+    }
     const q16_t e = q16_sub_sat(r, s->c);
     /* s->xd is read only by servo_sample's adaptation while it runs (adapt_km && !sw): then X' is
      * always computed, so a stale s->xd never reaches it ("What the fast path leaves stale"). */

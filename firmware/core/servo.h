@@ -27,6 +27,11 @@ typedef struct {
      * q16, so otherwise V never saturates) and servo_drive_v may decide V without sqrt|E|. */
     q16_t xe_sat;
     bool sat_fast;
+    /* The profile (servo_profile_t) and PTOS's constants (servo.c, "PTOS"): */
+    uint32_t profile;
+    q16_t omega; /* linear-zone natural frequency, rad/s */
+    q16_t h;     /* sqrt(alpha/2) = 1/(2*zeta) */
+    q16_t lin_g; /* omega*h, 1/s: X' = lin_g * E in the linear zone */
 } servo_consts_t;
 
 /* Mutable state of one joint's computer model. */
@@ -42,8 +47,12 @@ typedef struct {
     q16_t dv_sat;    /* q16_mul_q32(VSAT, kmt): C' change of a tick at V = +VSAT; follows km
                         (servo_drive_v's saturated ticks; kmt, ak1_q20 and dv_sat are set
                         together by servo_reset and servo_set_km only) */
-    uint32_t n;      /* samples taken (listing N) */
-    bool sw;         /* adaptation finished (listing SW) */
+    /* PTOS, following km like ak1_q20 (whose K1 is then sqrt(alpha)): */
+    q16_t p_yl;   /* linear-zone half-width KM*VSAT/omega^2, rad */
+    q16_t p_voff; /* curve offset KM*VSAT*h/omega, rad/s */
+    q16_t p_k2;   /* velocity-loop gain omega/(KM*h), V per rad/s */
+    uint32_t n;   /* samples taken (listing N) */
+    bool sw;      /* adaptation finished (listing SW) */
 } servo_t;
 
 /* What one tick computed, for telemetry. */
@@ -73,12 +82,16 @@ static inline q16_t servo_error(const servo_t *s, q16_t r) {
     return q16_sub_sat(r, s->c);
 }
 void servo_drive(servo_t *s, const servo_consts_t *k, q16_t r, servo_out_t *out);
+/* servo_drive with the reference's velocity rd (rad/s) over this tick fed forward: PTOS adds rd
+ * to X'; the thesis profile ignores it (servo_drive is servo_drive_ff with rd = 0). */
+void servo_drive_ff(servo_t *s, const servo_consts_t *k, q16_t r, q16_t rd, servo_out_t *out);
 
-/* The same tick as servo_drive for a caller that needs E and V only (ctl_tick): returns V, writes
- * E to *e_out, and leaves s exactly as servo_drive would, except s->xd when the saturation was
- * decided without X' (servo_sat_side != 0; never while the KM adaptation runs, the only reader of
- * s->xd; see servo.c). Every output (E, V, C, C', s->v) equals servo_drive's bit for bit. */
-q16_t servo_drive_v(servo_t *s, const servo_consts_t *k, q16_t r, q16_t *e_out);
+/* The same tick as servo_drive_ff for a caller that needs E and V only (ctl_tick): returns V,
+ * writes E to *e_out, and leaves s exactly as servo_drive_ff would, except (thesis profile) s->xd
+ * when the saturation was decided without X' (servo_sat_side != 0; never while the KM adaptation
+ * runs, the only reader of s->xd; see servo.c). Every output (E, V, C, C', s->v) equals
+ * servo_drive's bit for bit. */
+q16_t servo_drive_v(servo_t *s, const servo_consts_t *k, q16_t r, q16_t rd, q16_t *e_out);
 
 /* Which way servo_drive's V saturates for the error e = R - C and the model state in s, decided
  * from products (no square root): +1 when it is +VSAT, -1 when -VSAT, 0 when this cannot tell

@@ -18,9 +18,13 @@ target_compile_options(pfr_fwt_core_ubsan PRIVATE -Wno-error=maybe-uninitialized
 target_compile_options(pfr_fwt_core_ubsan PUBLIC ${PFR_FWT_UBSAN})
 target_link_options(pfr_fwt_core_ubsan PUBLIC ${PFR_FWT_UBSAN})
 
-# Test names start with Fw (suites FwServo*, FwSeq*, FwCtl*, FwClosedLoop*, FwSatDecision*): ctest -R '^Fw'.
+# Test names start with Fw (suites FwServo*, FwSeq*, FwCtl*, FwClosedLoop*, FwSatDecision*,
+# FwPtos*): ctest -R '^Fw'.
 pfr_gtest(fw_servo_test SOURCES servo_test.cpp LIBS pfr_fwt_core_ubsan)
 pfr_gtest(fw_seq_test SOURCES seq_test.cpp LIBS pfr_fwt_core_ubsan)
 pfr_gtest(fw_closed_loop_test SOURCES closed_loop_test.cpp LIBS pfr_fwt_core_ubsan)
 # Issue 15: the saturation decided without sqrt == servo_drive's; ctl_tick == the one it replaced.
 pfr_gtest(fw_sat_decision_test SOURCES sat_decision_test.cpp LIBS pfr_fwt_core_ubsan)
+# The PTOS profile: X' and V vs the double law within derived bounds, ranges, KM scheduling, a
+# double-integrator closed loop, the RAMP rate feed.
+pfr_gtest(fw_ptos_test SOURCES ptos_test.cpp LIBS pfr_fwt_core_ubsan)

@@ -139,13 +139,15 @@ std::vector<Rig> test_rigs(std::mt19937_64 &rng, int n_random) {
             make_rig("listing joint " + std::to_string(j + 1), cfg.joint[j], 50000u, false));
     }
     rigs.push_back(make_rig("listing joint 1, adapting", cfg.joint[0], 50000u, true));
-    const servo_params_t hi{10 * Q16_ONE, 2 * Q16_ONE, INT32_MAX, 1000 * Q16_ONE, 200 * Q16_ONE};
+    const servo_params_t hi{10 * Q16_ONE,  2 * Q16_ONE, INT32_MAX, 1000 * Q16_ONE,
+                            200 * Q16_ONE, 0,           0};
     rigs.push_back(make_rig("largest gains, 1 ms", hi, 1000000u, false));
-    const servo_params_t big{10 * Q16_ONE, 2 * Q16_ONE, Q16_ONE, 1000 * Q16_ONE, 200 * Q16_ONE};
+    const servo_params_t big{10 * Q16_ONE,  2 * Q16_ONE, Q16_ONE, 1000 * Q16_ONE,
+                             200 * Q16_ONE, 0,           0};
     rigs.push_back(make_rig("largest KM, VSAT, K1; K2 = 1", big, 50000u, false));
-    const servo_params_t lo{0, 1, 1, 1, 1};
+    const servo_params_t lo{0, 1, 1, 1, 1, 0, 0};
     rigs.push_back(make_rig("smallest gains, 1 us (never saturates)", lo, 1000u, false));
-    const servo_params_t k2min{Q16_ONE, Q16_ONE, 1, 59 * Q16_ONE, 1};
+    const servo_params_t k2min{Q16_ONE, Q16_ONE, 1, 59 * Q16_ONE, 1, 0, 0};
     rigs.push_back(make_rig("K2 = 1 LSB, VSAT = 1 LSB", k2min, 50000u, false));
     for (int i = 0; i < n_random; i++) {
         rigs.push_back(random_rig(rng, i));
@@ -168,7 +170,7 @@ struct Compare {
         servo_out_t oa{};
         servo_drive(&a, &g.k, r, &oa);
         q16_t eb = 0;
-        const q16_t vb = servo_drive_v(&b, &g.k, r, &eb);
+        const q16_t vb = servo_drive_v(&b, &g.k, r, 0, &eb);
         const bool sat = oa.v == g.k.vsat || oa.v == -g.k.vsat;
         saturated += sat;
         decided += side != 0;

@@ -1172,11 +1172,13 @@ TEST(FwCtl, ResyncAlwaysCorrectsAModelAtRestOnItsTarget) {
     ctl_config_default(&def);
     EXPECT_EQ(def.resync_always, 0u);
     EXPECT_EQ(def.version, CTL_CONFIG_VERSION);
-    EXPECT_EQ(CTL_CONFIG_VERSION, 2u);
+    EXPECT_EQ(CTL_CONFIG_VERSION, 3u);
     ASSERT_EQ(init_with([](ctl_config_t &) {}), CTL_OK);
     EXPECT_FALSE(g_ctl.k[0].resync_always);
-    // (a version-1 config, which has no resync_always, is refused)
+    // (a version-1 config, which has no resync_always, and a version-2 one, which has no servo
+    // profile, are refused)
     EXPECT_EQ(init_with([](ctl_config_t &c) { c.version = 1u; }), CTL_ERR_VERSION);
+    EXPECT_EQ(init_with([](ctl_config_t &c) { c.version = 2u; }), CTL_ERR_VERSION);
     // GIVEN a controller at rest on its initial reference, no waypoint, the motor of joint 1
     //       pushed 0.1 rad away (the sensors say so every tick)
     const Wp pushed{0, fx(0.1), 0};

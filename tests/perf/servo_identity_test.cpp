@@ -279,9 +279,9 @@ TEST(PerfServoIdentity, EdgeStates) {
     for (uint32_t j = 0; j < 3; j++) {
         rigs.push_back(make_rig("listing joint " + std::to_string(j + 1), cfg.joint[j], 50000u));
     }
-    servo_params_t hi{10 * Q16_ONE, 2 * Q16_ONE, INT32_MAX, 1000 * Q16_ONE, 200 * Q16_ONE};
+    servo_params_t hi{10 * Q16_ONE, 2 * Q16_ONE, INT32_MAX, 1000 * Q16_ONE, 200 * Q16_ONE, 0, 0};
     rigs.push_back(make_rig("largest gains, 1 ms", hi, 1000000u));
-    servo_params_t lo{0, 1, 1, 1, 1};
+    servo_params_t lo{0, 1, 1, 1, 1, 0, 0};
     rigs.push_back(make_rig("smallest gains, 1 us", lo, 1000u));
     const q16_t vals[] = {0,         1,          -1,         2,          -2,          65,
                           66,        -66,        Q16_ONE,    -Q16_ONE,   kPosRange,   -kPosRange,

@@ -66,7 +66,27 @@ struct StepArgs {
     int divider = 5;
     bool json = false;
     bool adapt = false;
+    std::string servo;
+    double alpha = NAN, omega = NAN;
+    double km_scale = 1.0;
 };
+
+// --servo, --alpha, --omega, --km-scale over what the robot (or the defaults) gave.
+void apply_servo(const StepArgs &a, pfr::run::RunOptions &o) {
+    if (!a.servo.empty()) {
+        o.profile =
+            a.servo == "ptos" ? pfr::run::ServoProfile::kPtos : pfr::run::ServoProfile::kThesis;
+    }
+    if (!std::isnan(a.alpha)) {
+        o.alpha.fill(a.alpha);
+    }
+    if (!std::isnan(a.omega)) {
+        o.omega.fill(a.omega);
+    }
+    for (double &km : o.km) {
+        km *= a.km_scale;
+    }
+}
 
 const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
     auto a = std::make_shared<StepArgs>();
@@ -103,6 +123,18 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
                     ->capture_default_str();
     sub->add_flag("--json", a->json, "print JSON instead of text");
     sub->add_flag("--adapt-km", a->adapt, "the listing's KM adaptation (off by default)");
+    sub->add_option("--servo", a->servo, "servo profile: thesis (default) or ptos")
+        ->check(CLI::IsMember({"thesis", "ptos"}));
+    sub->add_option("--alpha", a->alpha, "PTOS decel fraction, every joint (default 0.9)")
+        ->check(CLI::Range(1.0 / 64.0, 1.0));
+    sub->add_option("--omega", a->omega,
+                    "PTOS linear-zone natural frequency, rad/s, every joint (default 2000)")
+        ->check(CLI::Range(1.0, 20000.0));
+    sub->add_option("--km-scale", a->km_scale,
+                    "the firmware model's KM times this (the plant unchanged): a model that is "
+                    "wrong by a known factor")
+        ->check(CLI::Range(0.01, 100.0))
+        ->capture_default_str();
     return [a, tv, tick, div] {
         if (a->axis.empty() == (a->joint == 0)) {
             throw BadInput("pfr step: give either --axis (a cartesian tip step) or --joint");
@@ -123,12 +155,14 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
                 ra.robot = a->robot;
                 ra.sets = a->sets;
                 ra.dynamics = a->dynamics;
+                ra.servo = a->servo; // the robot's servo.profile (and with it its model KM)
                 auto rb = std::make_shared<pfr::robot::Robot>(pfr::run::load_robot(ra));
                 pfr::run::apply_robot(*rb, o);
                 // The robot file's timing unless the command line gives one.
                 o.tv_s = tv->count() > 0 ? a->tv : o.tv_s;
                 o.tick_s = tick->count() > 0 ? a->tick : o.tick_s;
                 o.sample_divider = div->count() > 0 ? a->divider : o.sample_divider;
+                apply_servo(*a, o);
                 pfr::run::Vec3 pose = rb->rest_pose;
                 if (!a->pose.empty()) {
                     pose = parse_pose(a->pose);
@@ -138,10 +172,18 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
             } else {
                 pfr::run::RunArgs ra;
                 ra.robot = a->robot;
-                if (!pfr::run::load_robot(ra).make_kinematics()->joints_are_tip_axes()) {
+                ra.servo = a->servo;
+                const pfr::robot::Robot rb = pfr::run::load_robot(ra);
+                if (!rb.make_kinematics()->joints_are_tip_axes()) {
                     throw BadInput("--axis: a tip step needs a robot whose joints are its tip "
                                    "axes (cartesian); use --joint");
                 }
+                // The profile's model KM (PTOS: the robot file's servo.ptos_km) and its gains;
+                // the rest as the listing's program (--tick, --sample-divider, ...).
+                o.km = rb.model_km();
+                o.alpha = rb.servo.alpha;
+                o.omega = rb.servo.omega;
+                apply_servo(*a, o);
                 pfr::run::validate(o);
                 r = pfr::run::run_step(axis, a->size, o);
             }
@@ -173,12 +215,21 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
             return pfr::cli::kOk;
         }
         if (a->json) {
-            nlohmann::json j = {{"axis", axis_name(axis)},
-                                {"size_in", r.size_in},
-                                {"time_s", r.time_s},
-                                {"overshoot_in", r.overshoot_in},
-                                {"final_error_in", r.final_error_in},
-                                {"completed", r.completed}};
+            auto num = [](double v) {
+                return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+            };
+            nlohmann::json j = {
+                {"axis", axis_name(axis)},
+                {"servo", a->servo.empty() ? "thesis" : a->servo},
+                {"size_in", r.size_in},
+                {"time_s", r.time_s},
+                {"overshoot_in", r.overshoot_in},
+                {"final_error_in", r.final_error_in},
+                {"settle_s", r.settle_s >= 0 ? nlohmann::json(r.settle_s) : nlohmann::json()},
+                {"bound_s", num(r.bound_s)},
+                {"time_over_bound", num(r.time_over_bound())},
+                {"settle_over_bound", num(r.settle_over_bound())},
+                {"completed", r.completed}};
             std::cout << j.dump(2) << "\n";
         } else {
             char completion[64];
@@ -188,9 +239,19 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
                 std::snprintf(completion, sizeof completion, "no completion");
             }
             std::printf(
-                "axis %s, step %.4g in (%s): %s, overshoot %.4f in, final error %.5f in%s\n",
-                axis_name(axis), r.size_in, a->excitation.c_str(), completion, r.overshoot_in,
+                "axis %s, step %.4g in (%s, %s servo): %s, overshoot %.4f in, final error %.5f "
+                "in%s\n",
+                axis_name(axis), r.size_in, a->excitation.c_str(),
+                a->servo.empty() ? "thesis" : a->servo.c_str(), completion, r.overshoot_in,
                 r.final_error_in, r.completed ? "" : "  (NOT COMPLETED)");
+            char settle[96] = "never settled within VALMIN";
+            if (r.settle_s >= 0) {
+                std::snprintf(settle, sizeof settle,
+                              "settled within VALMIN at %.2f ms, / bound %.3f", r.settle_s * 1e3,
+                              r.settle_over_bound());
+            }
+            std::printf("  time-optimal bound %.3f ms: completion / bound %.3f; %s\n",
+                        r.bound_s * 1e3, r.time_over_bound(), settle);
         }
         if (!r.completed) {
             std::cerr << "pfr step: " << r.message << "\n";

@@ -353,8 +353,9 @@ void steps_outputs(const SweepGrid &g, const std::vector<SweepRow> &rows, const 
                    bool print) {
     namespace rp = pfr::report;
     if (print) {
-        std::printf("%-9s %6s %4s %9s %9s %8s\n", "program", "size", "axis", "ours_ms", "thesis_ms",
-                    "dev_%");
+        std::printf("%-9s %6s %4s %6s %9s %9s %8s %9s %7s %9s %7s\n", "program", "size", "axis",
+                    "servo", "ours_ms", "thesis_ms", "dev_%", "bound_ms", "t/bound", "settle_ms",
+                    "s/bound");
     }
     std::vector<double> dev1;
     std::map<std::string, std::array<PlotSeries, 6>> by_prog; // ours x, y, z, thesis x, y, z
@@ -365,9 +366,14 @@ void steps_outputs(const SweepGrid &g, const std::vector<SweepRow> &rows, const 
         const double size = std::stod(v[0].substr(colon + 1));
         const double dev = 100.0 * (r.completion_time_s - r.thesis_s) / r.thesis_s;
         if (print) {
-            std::printf("%-9s %6.3f %4s %9.2f %9.2f %+8.1f%s\n", program.c_str(), size,
-                        v[1].c_str(), r.completion_time_s * 1e3, r.thesis_s * 1e3, dev,
+            std::printf("%-9s %6.3f %4s %6s %9.2f %9.2f %+8.1f %9.3f %7.3f %9.2f %7.3f%s\n",
+                        program.c_str(), size, v[1].c_str(), v.size() > 2 ? v[2].c_str() : "thesis",
+                        r.completion_time_s * 1e3, r.thesis_s * 1e3, dev, r.bound_s * 1e3,
+                        r.completion_time_s / r.bound_s, r.settle_s * 1e3, r.settle_s / r.bound_s,
                         r.outcome == "done" ? "" : ("  " + r.outcome).c_str());
+        }
+        if (v.size() > 2 && v[2] != "thesis") {
+            continue; // the deviation and the figure are the thesis profile's against Table 4.2
         }
         if (program == "ROBSIM1" && std::isfinite(dev)) {
             dev1.push_back(std::fabs(dev));
@@ -470,6 +476,7 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
     struct StepsArgs {
         Common c;
         std::string programs;
+        std::string servos;
     };
     auto sa = std::make_shared<StepsArgs>();
     auto *steps = sub->add_subcommand(
@@ -477,6 +484,9 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
                  "thesis' times");
     steps->add_option("--program", sa->programs,
                       "comma-separated: ROBSIM1, ROBSIM2, ROBSIM3, ROBSIM2N (default: all)");
+    steps->add_option("--servo", sa->servos,
+                      "comma-separated servo profiles, each step with each: thesis, ptos "
+                      "(default: the thesis' only)");
     add_common(steps, sa->c, "out/sweep-steps", false);
 
     // interval.
@@ -599,7 +609,9 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
             try {
                 g = pfr::run::steps_grid(sa->programs.empty()
                                              ? std::vector<std::string>{}
-                                             : split_list(sa->programs, "--program"));
+                                             : split_list(sa->programs, "--program"),
+                                         sa->servos.empty() ? std::vector<std::string>{}
+                                                            : split_list(sa->servos, "--servo"));
             } catch (const std::invalid_argument &e) {
                 throw BadInput(e.what());
             }

@@ -297,6 +297,23 @@ Robot parse(const std::string &toml_text, const std::string &file,
     s.pos_limit_rad = r.number("servo.pos_limit", 0.0, 16000.0, true);
     s.km_schedule = r.word("servo.km_schedule", {"fixed", "pose"});
     s.resync = r.word("servo.resync", {"listing", "always"});
+    // Optional (robot files before the PTOS profile have none): the defaults of robot.hpp.
+    if (r.find("servo.profile") != nullptr) {
+        s.profile = r.word("servo.profile", {"thesis", "ptos"});
+    }
+    if (r.find("servo.alpha") != nullptr) {
+        s.alpha = r.vec3("servo.alpha", 1.0 / 64.0, 1.0);
+    }
+    if (r.find("servo.omega") != nullptr) {
+        s.omega = r.vec3("servo.omega", 1.0, 20000.0);
+    }
+    if (const toml::node *n = r.find("servo.ptos_km"); n != nullptr) {
+        if (n->is_string()) {
+            r.word("servo.ptos_km", {"stall"});
+        } else {
+            s.ptos_km = r.vec3("servo.ptos_km", 0.0, 1000.0, true);
+        }
+    }
 
     std::array<plant::DcMotorParams, 3> motors{};
     {
@@ -384,6 +401,23 @@ std::unique_ptr<kinematics::Kinematics> Robot::make_kinematics() const {
         return std::make_unique<kinematics::ArticulatedKinematics>(conversion);
     }
     return std::make_unique<kinematics::CartesianKinematics>(ro);
+}
+
+Vec3d Robot::stall_km() const {
+    const Eigen::Vector3d km =
+        make_arm()->stall_km(Eigen::Vector3d(rest_pose[0], rest_pose[1], rest_pose[2]));
+    return {km[0], km[1], km[2]};
+}
+
+Vec3d Robot::model_km() const {
+    if (servo.profile != "ptos") {
+        return servo.km;
+    }
+    Vec3d km = servo.ptos_km ? *servo.ptos_km : stall_km();
+    for (double &k : km) { // the firmware's range (0, 1000]
+        k = std::min(std::max(k, 1.0 / 65536.0), 1000.0);
+    }
+    return km;
 }
 
 std::unique_ptr<plant::Arm> Robot::make_arm() const {

@@ -73,6 +73,10 @@ void add_robot_options(CLI::App *app, RunArgs &a) {
     app->add_option("--usp-scale", a.usp_scale,
                     "articulated conversion back to the tip: USPSC factor (rho * SF)")
         ->check(kFinite);
+    app->add_option("--servo", a.servo,
+                    "servo profile: thesis (the listing's bang-bang on K1's parabola) or ptos "
+                    "(proximate time-optimal: servo.alpha, servo.omega; see README)")
+        ->check(CLI::IsMember({"thesis", "ptos"}));
     app->add_option("--km-schedule", a.km_schedule,
                     "servo model KM: fixed (the robot file's), or pose (per waypoint, from the "
                     "arm's inertia there)");
@@ -268,6 +272,9 @@ std::vector<std::string> robot_sets(const RunArgs &a) {
     if (!a.km_schedule.empty()) {
         v.push_back("servo.km_schedule=\"" + a.km_schedule + "\"");
     }
+    if (!a.servo.empty()) {
+        v.push_back("servo.profile=\"" + a.servo + "\"");
+    }
     v.insert(v.end(), a.sets.begin(), a.sets.end());
     return v;
 }
@@ -311,6 +318,7 @@ robot::Robot load_robot(const RunArgs &a) {
         {"--sph-scale", "kinematics_options.sph_scale"},
         {"--usp-scale", "kinematics_options.usp_scale"},
         {"--km-schedule", "servo.km_schedule"},
+        {"--servo", "servo.profile"},
         {"--gravity", "arm.gravity"},
         {"--car-limit", "kinematics_options.car_limit"},
         {"--sph-limit", "kinematics_options.sph_limit"}};
@@ -342,11 +350,14 @@ void apply_robot(const robot::Robot &rb, RunOptions &o) {
     o.k = sv.k;
     o.k1 = sv.k1;
     o.k2 = sv.k2;
-    o.km = sv.km;
+    o.km = rb.model_km();
     o.vsat = sv.vsat;
     o.pos_limit_rad = sv.pos_limit_rad;
     o.robot_kind = rb.mcu_kind();
     o.resync_always = sv.resync == "always";
+    o.profile = sv.profile == "ptos" ? ServoProfile::kPtos : ServoProfile::kThesis;
+    o.alpha = sv.alpha;
+    o.omega = sv.omega;
     o.km_schedule_pose = sv.km_schedule == "pose";
 }
 
@@ -576,9 +587,10 @@ std::string options_json(const RunArgs &a, const RunSpec &spec) {
                          {"tv_ticks", m.tv_ticks},
                          {"tstep_ticks", m.tstep_ticks},
                          {"resync_always", m.resync_always},
+                         {"profile", m.profile},
                          {"valmin_q16", m.valmin},
                          {"pos_limit_q16", m.pos_limit}};
-    for (const char *k : {"k", "k1", "k2", "km", "vsat"}) {
+    for (const char *k : {"k", "k1", "k2", "km", "vsat", "alpha", "omega"}) {
         fw[std::string(k) + "_q16"] = nlohmann::json::array();
     }
     for (int i = 0; i < 3; i++) {
@@ -587,6 +599,8 @@ std::string options_json(const RunArgs &a, const RunSpec &spec) {
         fw["k2_q16"].push_back(m.k2[i]);
         fw["km_q16"].push_back(m.km[i]);
         fw["vsat_q16"].push_back(m.vsat[i]);
+        fw["alpha_q16"].push_back(m.alpha[i]);
+        fw["omega_q16"].push_back(m.omega[i]);
     }
     j["firmware"] = fw;
     // What a reader of the log needs to trust and repeat it: the build, when, where, how.
@@ -606,8 +620,15 @@ std::string options_json(const RunArgs &a, const RunSpec &spec) {
                        {"host", host},
                        {"command_line", a.command_line.empty() ? invocation() : a.command_line}};
     // The servo's gains and the plant's motors in their own units (firmware: the same in Q16).
-    j["servo"] = {{"k", o.k},   {"k1", o.k1},       {"k2", o.k2},
-                  {"km", o.km}, {"vsat_v", o.vsat}, {"pos_limit_rad", o.pos_limit_rad}};
+    j["servo"] = {{"profile", to_string(o.profile)},
+                  {"k", o.k},
+                  {"k1", o.k1},
+                  {"k2", o.k2},
+                  {"km", o.km},
+                  {"vsat_v", o.vsat},
+                  {"alpha", o.alpha},
+                  {"omega_rad_s", o.omega},
+                  {"pos_limit_rad", o.pos_limit_rad}};
     if (spec.robot) {
         const auto &motors = spec.robot->kinematics == "articulated"
                                  ? spec.robot->articulated.motors

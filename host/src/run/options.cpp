@@ -19,6 +19,9 @@ const char *to_string(Method m) {
 const char *to_string(Excitation e) {
     return e == Excitation::kStep ? "step" : "ramp";
 }
+const char *to_string(ServoProfile p) {
+    return p == ServoProfile::kPtos ? "ptos" : "thesis";
+}
 
 namespace {
 void require(bool ok, const std::string &msg) {
@@ -66,10 +69,16 @@ void validate(const RunOptions &o) {
                 "servo.km: [1.5e-5, 1000]" + n);
         require(std::isfinite(o.vsat[j]) && o.vsat[j] > 0.0 && o.vsat[j] <= 200.0,
                 "servo.vsat: (0, 200]" + n);
+        require(std::isfinite(o.alpha[j]) && o.alpha[j] >= 1.0 / 64.0 && o.alpha[j] <= 1.0,
+                "servo.alpha: [1/64, 1]" + n);
+        require(std::isfinite(o.omega[j]) && o.omega[j] >= 1.0 && o.omega[j] <= 20000.0,
+                "servo.omega: [1, 20000] rad/s" + n);
     }
     require(std::isfinite(o.pos_limit_rad) && o.pos_limit_rad > 0.0 && o.pos_limit_rad <= 16000.0,
             "servo.pos_limit: (0, 16000] rad");
     require(o.robot_kind == 0 || o.robot_kind == 1, "robot kind: 0 or 1");
+    require(o.profile == ServoProfile::kThesis || o.profile == ServoProfile::kPtos,
+            "--servo: thesis or ptos");
 }
 
 void validate(const plant::SensorOptions &s) {
@@ -104,6 +113,7 @@ pfr::mcu_config_t make_mcu_config(const RunOptions &o, int32_t run_id,
     m.tstep_ticks = static_cast<int32_t>(ticks_of(o.interval_s, o.tick_s));
     m.adapt_km = o.adapt_km ? 1 : 0;
     m.resync_always = o.resync_always ? 1 : 0;
+    m.profile = static_cast<int8_t>(o.profile);
     m.valmin = static_cast<int32_t>(std::llround(o.valmin_rad * 65536.0));
     // The defaults equal ctl_config_default's integers (from_double rounds to nearest as
     // Q16_RATIO does: tests/run checks it).
@@ -114,6 +124,8 @@ pfr::mcu_config_t make_mcu_config(const RunOptions &o, int32_t run_id,
         m.k2[j] = fixq::from_double(o.k2[j]);
         m.km[j] = fixq::from_double(o.km[j]);
         m.vsat[j] = fixq::from_double(o.vsat[j]);
+        m.alpha[j] = fixq::from_double(o.alpha[j]);
+        m.omega[j] = fixq::from_double(o.omega[j]);
         m.initial_pos[j] = initial[j];
     }
     m.num_waypoints = num_waypoints;

@@ -36,6 +36,9 @@ static_assert(pfr::drive_command_t::FAULT_NONE == SEQ_FAULT_NONE &&
                   pfr::drive_command_t::FAULT_SENSOR_RANGE == SEQ_FAULT_SENSOR_RANGE &&
                   pfr::drive_command_t::FAULT_EXTERNAL == SEQ_FAULT_EXTERNAL,
               "drive_command_t fault constants");
+static_assert(pfr::mcu_config_t::PROFILE_THESIS == SERVO_PROFILE_THESIS &&
+                  pfr::mcu_config_t::PROFILE_PTOS == SERVO_PROFILE_PTOS,
+              "mcu_config_t profile constants");
 static_assert(sizeof(pfr::drive_command_t) == sizeof(pfr_drive_command_t),
               "drive_command_t fields");
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "pfr/common/fixq.hpp"
+#include "pfr/plant/time_optimal.hpp"
 #include "pfr/run/sil.hpp"
 
 namespace pfr::run {
@@ -21,7 +22,8 @@ namespace {
 // with RAMP, E is only the ramp increment while it ramps, and the sequencer too waits for the end),
 // overshoot and errors of a one-waypoint session, in the units of `value(sample)`.
 template <typename Value>
-StepResult measure_step(Session &s, size_t a, double target, const RunOptions &opt, Value value) {
+StepResult measure_step(Session &s, size_t a, double target, const RunOptions &opt, double scale,
+                        Value value) {
     StepResult r;
     const q16_t valmin = fixq::from_double(opt.valmin_rad);
     struct Tick {
@@ -51,6 +53,19 @@ StepResult measure_step(Session &s, size_t a, double target, const RunOptions &o
     if (!smp.empty()) {
         r.final_error_in = target - value(smp.back());
     }
+    // Settled: inside VALMIN (in the units of value: motor rad times `scale`) from a sample on.
+    const double band = opt.valmin_rad * scale;
+    for (size_t i = smp.size(); i-- > 0;) {
+        if (!(std::fabs(target - value(smp[i])) < band)) {
+            if (i + 1 < smp.size()) {
+                r.settle_s = smp[i + 1].t;
+            }
+            break;
+        }
+        if (i == 0) {
+            r.settle_s = smp[0].t;
+        }
+    }
     r.completed = res.outcome == Outcome::kDone;
     r.message = res.message;
     return r;
@@ -74,9 +89,13 @@ StepResult run_step(int axis, double size_in, const RunOptions &opt, double sett
     Session s(spec);
     const auto a = static_cast<size_t>(axis);
     StepResult r =
-        measure_step(s, a, size_in, opt, [a](const TraceSample &x) { return x.tip_in[a]; });
+        measure_step(s, a, size_in, opt, opt.ro, [a](const TraceSample &x) { return x.tip_in[a]; });
     r.axis = axis;
     r.size_in = size_in;
+    // The plant run_step simulates: the default cartesian model (Table 3.1, the listing's masses).
+    const plant::TimeOptimalMove m =
+        plant::time_optimal_move(plant::CartesianModel(), axis, opt.vsat[a], size_in / opt.ro);
+    r.bound_s = m.ok ? m.time_s : NAN;
     return r;
 }
 
@@ -126,7 +145,7 @@ StepResult run_joint_step(const std::shared_ptr<const robot::Robot> &rb, int joi
     spec.options.start_in = {jp.start_tip[0], jp.start_tip[1], jp.start_tip[2]};
     Session s(spec);
     StepResult r =
-        measure_step(s, j, target[j], opt, [j](const TraceSample &x) { return x.joint_q[j]; });
+        measure_step(s, j, target[j], opt, 1.0, [j](const TraceSample &x) { return x.joint_q[j]; });
     r.axis = joint;
     r.size_in = size_rad;
     return r;

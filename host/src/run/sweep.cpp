@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "pfr/robot/robot.hpp"
 #include "pfr/run/args.hpp"
 #include "pfr/run/finish.hpp"
 #include "pfr/run/outputs.hpp"
@@ -203,7 +204,10 @@ SweepRow run_step_row(const SweepGrid &g, std::size_t index) {
                 row.thesis_s = t.thesis_s[axis];
             }
         }
-        const StepResult r = run_step(axis, size, program_options(program));
+        const StepResult r =
+            run_step(axis, size, step_options(program, v.size() > 2 ? v[2] : "thesis"));
+        row.bound_s = r.bound_s;
+        row.settle_s = r.settle_s >= 0 ? r.settle_s : NAN;
         row.outcome = r.completed ? "done" : "timeout";
         row.message = r.message;
         row.completion_time_s = r.time_s;
@@ -282,6 +286,9 @@ std::vector<std::string> SweepGrid::command_of(std::size_t index) const {
             c.insert(c.end(),
                      {"--axis", v.at(1), "--size", short_num(size), "--tick", short_num(o.tick_s),
                       "--sample-divider", std::to_string(o.sample_divider)});
+            if (v.size() > 2) {
+                c.insert(c.end(), {"--servo", v[2]});
+            }
         } catch (const std::exception &) {
             c.insert(c.end(), v.begin(), v.end()); // not runnable: shown as recorded
         }
@@ -293,7 +300,22 @@ std::vector<std::string> SweepGrid::command_of(std::size_t index) const {
     return c;
 }
 
-SweepGrid steps_grid(const std::vector<std::string> &programs) {
+RunOptions step_options(const std::string &program, const std::string &servo) {
+    RunOptions o = program_options(program);
+    if (servo == "ptos") {
+        robot::Robot rb = robot::load("cartesian", {"servo.profile=\"ptos\""});
+        o.profile = ServoProfile::kPtos;
+        o.km = rb.model_km();
+        o.alpha = rb.servo.alpha;
+        o.omega = rb.servo.omega;
+    } else if (servo != "thesis") {
+        throw std::invalid_argument("servo \"" + servo + "\": want thesis or ptos");
+    }
+    return o;
+}
+
+SweepGrid steps_grid(const std::vector<std::string> &programs,
+                     const std::vector<std::string> &servos) {
     SweepGrid g;
     g.kind = "steps";
     SweepAxis step{"step", {}};
@@ -314,6 +336,14 @@ SweepGrid steps_grid(const std::vector<std::string> &programs) {
         }
     }
     g.axes = {step, {"axis", {"x", "y", "z"}}};
+    for (const auto &s : servos) {
+        if (s != "thesis" && s != "ptos") {
+            throw std::invalid_argument("--servo " + s + ": want thesis or ptos");
+        }
+    }
+    if (!servos.empty()) {
+        g.axes.push_back({"servo", servos});
+    }
     return g;
 }
 
@@ -493,6 +523,11 @@ nlohmann::json sweep_json(const SweepGrid &g, const std::vector<SweepRow> &rows,
         if (steps) {
             row["time_s"] = r.completion_time_s;
             row["thesis_s"] = r.thesis_s; // NaN: not in the table (null)
+            row["bound_s"] = r.bound_s;   // NaN: not computed (null)
+            row["time_over_bound"] =
+                r.completion_time_s > 0 ? r.completion_time_s / r.bound_s : NAN;
+            row["settle_s"] = r.settle_s; // NaN: never settled (null)
+            row["settle_over_bound"] = r.settle_s / r.bound_s;
         } else {
             row["rep"] = g.rep_of(r.index);
             row["verdict"] = r.verdict;
@@ -536,6 +571,8 @@ std::vector<SweepRow> rows_from_json(const nlohmann::json &j) {
             if (steps) {
                 r.completion_time_s = x.at("time_s").get<double>();
                 r.thesis_s = number_or_nan(x.at("thesis_s"));
+                r.bound_s = number_or_nan(x.value("bound_s", nlohmann::json()));
+                r.settle_s = number_or_nan(x.value("settle_s", nlohmann::json()));
                 r.points = 1;
                 r.in_order = r.outcome == "done";
                 rows.push_back(r);
@@ -567,7 +604,8 @@ std::string sweep_csv(const SweepGrid &g, const std::vector<SweepRow> &rows) {
         o << "," << a.key;
     }
     if (steps) {
-        o << ",outcome,time_s,thesis_s,deviation_pct\n";
+        o << ",outcome,time_s,thesis_s,deviation_pct,bound_s,time_over_bound,settle_s,"
+             "settle_over_bound\n";
     } else {
         o << ",rep,outcome,verdict,ticks,points,completion_time_s,peak_x_mil,peak_y_mil,"
              "peak_z_mil,peak_distance_mil,rms_distance_mil,every_waypoint_once_in_order,"
@@ -588,7 +626,9 @@ std::string sweep_csv(const SweepGrid &g, const std::vector<SweepRow> &rows) {
         if (steps) {
             const double dev = 100.0 * (r.completion_time_s - r.thesis_s) / r.thesis_s;
             o << "," << r.outcome << "," << g6(r.completion_time_s) << "," << g6(r.thesis_s) << ","
-              << g6(r.completion_time_s > 0 ? dev : NAN) << "\n";
+              << g6(r.completion_time_s > 0 ? dev : NAN) << "," << g6(r.bound_s) << ","
+              << g6(r.completion_time_s > 0 ? r.completion_time_s / r.bound_s : NAN) << ","
+              << g6(r.settle_s) << "," << g6(r.settle_s / r.bound_s) << "\n";
             continue;
         }
         o << "," << g.rep_of(r.index) << "," << r.outcome << "," << r.verdict << "," << r.ticks

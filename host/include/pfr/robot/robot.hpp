@@ -6,6 +6,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -48,6 +49,13 @@ struct Servo {
     // "listing": no model resync while |V| < VALMIN (ROBSIM2T/RSIMREV1's SAMPLE); "always":
     // every T whatever the drive.
     std::string resync = "listing";
+    // "thesis" (the listing's bang-bang on K1's parabola) or "ptos" (firmware/core/servo.c) with
+    // its decel fraction alpha and linear-zone natural frequency omega (rad/s) per joint.
+    std::string profile = "thesis";
+    Vec3d alpha{0.9, 0.9, 0.9}, omega{2000, 2000, 2000};
+    // The model KM the PTOS profile uses instead of `km` (the listing's, which the thesis profile
+    // keeps): empty = "stall", the plant's own Kt/(R JTOT) at limits.rest_pose (Robot::stall_km).
+    std::optional<Vec3d> ptos_km;
 };
 
 struct Robot {
@@ -67,6 +75,11 @@ struct Robot {
 
     std::unique_ptr<kinematics::Kinematics> make_kinematics() const;
     std::unique_ptr<plant::Arm> make_arm() const;
+    // The plant's stall acceleration per volt at the rest pose, per joint (plant::Arm::stall_km).
+    Vec3d stall_km() const;
+    // The model KM a run with this robot's servo profile uses: servo.km for the thesis profile;
+    // servo.ptos_km (or stall_km()) for PTOS.
+    Vec3d model_km() const;
     // mcu_config_t.robot: 0 cartesian, 1 articulated.
     int mcu_kind() const { return kinematics == "articulated" ? 1 : 0; }
     // Whether the conversion has spherical coordinates (a path file's [spherical] applies).

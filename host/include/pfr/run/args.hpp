@@ -31,6 +31,7 @@ struct RunArgs {
     double sph_scale = NAN;   // --sph-scale
     double usp_scale = NAN;   // --usp-scale
     std::string km_schedule;  // --km-schedule: servo.km_schedule
+    std::string servo;        // --servo: servo.profile
     std::string method = "position";
     std::string excitation = "step";
     // --points N: N of the path's waypoints, evenly spaced along its table, the last kept (0:

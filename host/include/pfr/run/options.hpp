@@ -14,9 +14,12 @@ namespace pfr::run {
 
 enum class Method { kPosition = 0, kVelocity = 1 };
 enum class Excitation { kStep = 0, kRamp = 1 };
+// The firmware's servo profile (firmware/core/config.h servo_profile_t).
+enum class ServoProfile { kThesis = 0, kPtos = 1 };
 
 const char *to_string(Method m);
 const char *to_string(Excitation e);
+const char *to_string(ServoProfile p);
 
 struct RunOptions {
     Method method = Method::kPosition;
@@ -36,6 +39,10 @@ struct RunOptions {
     std::array<double, 3> k2{10000.0, 10000.0, 10000.0};
     std::array<double, 3> km{59.29, 90.25, 77.44};
     std::array<double, 3> vsat{150.0, 150.0, 150.0};
+    // The servo profile; PTOS's decel fraction and linear-zone natural frequency (rad/s) per joint.
+    ServoProfile profile = ServoProfile::kThesis;
+    std::array<double, 3> alpha{0.9, 0.9, 0.9};
+    std::array<double, 3> omega{2000.0, 2000.0, 2000.0};
     double pos_limit_rad = 100.531; // 2*pi*16
     int robot_kind = 0;             // mcu_config_t.robot: 0 cartesian, 1 articulated
     bool resync_always = false;     // resync every T whatever V (default: the listing's rule)

@@ -22,6 +22,15 @@ struct StepResult {
     double max_error_in = 0.0;   // largest |target - tip| after the step began... its length at t=0
     bool completed = false;      // the sequencer reached DONE
     std::string message;         // why not, if not
+    // The plant's |target - position| < VALMIN from this time to the end of the run (settle
+    // included), s; -1 when it never stays there (the truth, not the firmware's model).
+    double settle_s = -1.0;
+    // The time-optimal rest-to-rest move of this size for the real motor (|V| <= VSAT; armature
+    // lag, back-EMF, friction: plant::time_optimal_move), s; NaN when not computed (joint steps of
+    // a coupled arm).
+    double bound_s = NAN;
+    double time_over_bound() const { return time_s >= 0 ? time_s / bound_s : NAN; }
+    double settle_over_bound() const { return settle_s >= 0 ? settle_s / bound_s : NAN; }
 };
 
 // One step from rest at the origin on `axis` (0..2) of `size_in` inches; the run goes on for

@@ -13,6 +13,8 @@
 #include <utility>
 #include <vector>
 
+#include "pfr/run/options.hpp"
+
 namespace pfr::run {
 
 // One grid axis: a run option without its dashes ("interval", "excitation", "sensor-seed") or a
@@ -50,7 +52,12 @@ struct SweepGrid {
 // Table 4.2 as a grid (kind "steps"): axis "step" = "PROGRAM:SIZE" (each row of the table whose
 // program is in `programs`; empty: all) and axis "axis" = x, y, z. Throws std::invalid_argument
 // for an unknown program.
-SweepGrid steps_grid(const std::vector<std::string> &programs = {});
+// `servos` (thesis, ptos), when given, adds a third axis "servo": each step with each profile.
+SweepGrid steps_grid(const std::vector<std::string> &programs = {},
+                     const std::vector<std::string> &servos = {});
+// The options of one Table 4.2 step: the program's timing and the servo profile (PTOS: the
+// cartesian robot file's servo.alpha, servo.omega and model KM, servo.ptos_km).
+RunOptions step_options(const std::string &program, const std::string &servo);
 
 // What one run gives the sweep: its summary.json's keys of the same names (SIL), or for a steps
 // grid the step's completion time beside the thesis'.
@@ -77,6 +84,9 @@ struct SweepRow {
     std::array<uint64_t, 3> drive_sign_changes{};
     std::array<double, 3> drive_sign_changes_per_s{NAN, NAN, NAN};
     double thesis_s = NAN; // steps: Table 4.2's time for this step and axis
+    double bound_s = NAN;  // steps: the time-optimal move's (StepResult::bound_s)
+    double settle_s = NAN; // steps: the plant settled within VALMIN (StepResult::settle_s; NaN:
+                           // never)
     std::string report;    // the run's own index.html relative to the sweep's --out, if written
 };
 
