@@ -22,3 +22,7 @@ pfr_gtest(test_run_articulated SOURCES test_articulated.cpp LIBS pfr_run)
 pfr_gtest(test_run_cli SOURCES test_cli_verdict.cpp LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(test_run_cli PRIVATE PFR_BIN="$<TARGET_FILE:pfr>")
 add_dependencies(test_run_cli pfr)
+
+# The PTOS servo profile on the simulated robot (SIL, in-process): steps against the time-optimal
+# bound, the velocity-method circle, a model KM wrong by 2x.
+pfr_gtest(test_run_ptos SOURCES test_ptos.cpp LIBS pfr_run)

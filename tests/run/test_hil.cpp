@@ -305,7 +305,16 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"artic_linear1_velocity_ramp_lagrange_gravity",
              "linear-1",
              {"--robot", "articulated", "--sph-limit", "--method", "velocity", "--excitation",
-              "ramp", "--interval", "0.04", "--dynamics", "lagrange", "--gravity"}}),
+              "ramp", "--interval", "0.04", "--dynamics", "lagrange", "--gravity"}},
+        // The PTOS servo profile (issue 14): its configuration over the bus, the RAMP's rate
+        // fed forward, and across the articulated arm's poses (KM scheduled per waypoint).
+        Case{"linear1_position_step_ptos", "linear-1", {"--servo", "ptos"}},
+        Case{"linear2_velocity_ramp_ptos",
+             "linear-2",
+             {"--servo", "ptos", "--method", "velocity", "--excitation", "ramp", "--tv-frac", "1"}},
+        Case{"artic_linear1_position_step_ptos",
+             "linear-1",
+             {"--robot", "articulated", "--sph-limit", "--servo", "ptos"}}),
     [](const ::testing::TestParamInfo<Case> &i) { return i.param.name; });
 
 // ---------------------------------------------------------------------------------------------

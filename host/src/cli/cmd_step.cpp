@@ -69,6 +69,7 @@ struct StepArgs {
     std::string servo;
     double alpha = NAN, omega = NAN;
     double km_scale = 1.0;
+    double settle = 0.02;
 };
 
 // --servo, --alpha, --omega, --km-scale over what the robot (or the defaults) gave.
@@ -135,6 +136,11 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
                     "wrong by a known factor")
         ->check(CLI::Range(0.01, 100.0))
         ->capture_default_str();
+    sub->add_option("--settle", a->settle,
+                    "keep simulating this long after completion, s (overshoot, final error and "
+                    "the settle time are measured over it)")
+        ->check(CLI::Range(0.0, 10.0))
+        ->capture_default_str();
     return [a, tv, tick, div] {
         if (a->axis.empty() == (a->joint == 0)) {
             throw BadInput("pfr step: give either --axis (a cartesian tip step) or --joint");
@@ -168,7 +174,7 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
                     pose = parse_pose(a->pose);
                 }
                 pfr::run::validate(o);
-                r = pfr::run::run_joint_step(rb, axis, a->size, pose, o);
+                r = pfr::run::run_joint_step(rb, axis, a->size, pose, o, a->settle);
             } else {
                 pfr::run::RunArgs ra;
                 ra.robot = a->robot;
@@ -185,7 +191,7 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
                 o.omega = rb.servo.omega;
                 apply_servo(*a, o);
                 pfr::run::validate(o);
-                r = pfr::run::run_step(axis, a->size, o);
+                r = pfr::run::run_step(axis, a->size, o, a->settle);
             }
         } catch (const std::invalid_argument &e) {
             throw BadInput(e.what());

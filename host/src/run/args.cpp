@@ -507,8 +507,10 @@ std::vector<std::string> plant_node_argv(const RunArgs &a) {
     if (!a.command_line.empty()) {
         v.insert(v.end(), {"--command-line", a.command_line});
     }
-    const std::pair<const char *, std::string> opt_str[] = {
-        {"--dynamics", a.dynamics}, {"--elbow", a.elbow}, {"--km-schedule", a.km_schedule}};
+    const std::pair<const char *, std::string> opt_str[] = {{"--dynamics", a.dynamics},
+                                                            {"--elbow", a.elbow},
+                                                            {"--km-schedule", a.km_schedule},
+                                                            {"--servo", a.servo}};
     for (const auto &[name, value] : opt_str) {
         if (!value.empty()) {
             v.insert(v.end(), {name, value});
