@@ -412,3 +412,28 @@ TEST(ReportReadable, ThreeDViewDrawsTheDesiredPathOnTopOfTheTip) {
     EXPECT_GT(count_in(img, ax.mapping().area, okabe_ito::black), 300u);
     EXPECT_GT(count_in(img, ax.mapping().area, okabe_ito::blue), 1500u);
 }
+
+TEST(ReportReadable, PtosRunsCurveIsThePtosLaw) {
+    // GIVEN a run record of the PTOS profile (firmware.profile 1, alpha and omega in Q15.16)
+    const std::string json = R"({"excitation": "step", "kinematics": {"type": "cartesian",
+        "ro_in_per_rad": 0.5}, "firmware": {"profile": 1, "km_q16": [3447194, 19385549, 6212812],
+        "vsat_q16": [9830400, 9830400, 9830400], "k1_q16": [39322, 39322, 39322],
+        "k_q16": [65536, 65536, 65536], "alpha_q16": [58982, 58982, 58982],
+        "omega_q16": [131072000, 131072000, 131072000]}})";
+    const ServoCurves c = servo_from_options_json(json);
+    ASSERT_TRUE(c.ptos);
+    ASSERT_TRUE(c.drawable());
+    // THEN the curve is f(E) of firmware/core/servo.c's "PTOS": linear within yl = a/omega^2,
+    //      the parabola at alpha*a minus a*h/omega beyond (a = KM*VSAT, h = sqrt(alpha/2)), in
+    //      tip units v = ro * f(e / ro); continuous at yl
+    const double km = 3447194 / 65536.0, a = km * 150.0, al = 58982 / 65536.0, om = 2000.0;
+    const double h = std::sqrt(al / 2.0), yl = a / (om * om);
+    for (double e_rad : {0.1 * yl, 0.9 * yl, 1.1 * yl, 0.01, 0.5, 2.0}) {
+        const double f =
+            e_rad <= yl ? om * h * e_rad : std::sqrt(2.0 * al * a * e_rad) - a * h / om;
+        EXPECT_NEAR(c.tip_velocity(0, 0.5 * e_rad), 0.5 * f, 1e-9 * (1 + f)) << e_rad;
+        EXPECT_NEAR(c.tip_velocity(0, -0.5 * e_rad), -0.5 * f, 1e-9 * (1 + f)) << e_rad;
+    }
+    EXPECT_NEAR(c.tip_velocity(0, 0.5 * yl * (1 - 1e-9)), c.tip_velocity(0, 0.5 * yl * (1 + 1e-9)),
+                1e-6);
+}

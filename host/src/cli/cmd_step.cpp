@@ -70,6 +70,7 @@ struct StepArgs {
     double alpha = NAN, omega = NAN;
     double km_scale = 1.0;
     double settle = 0.02;
+    std::string figure;
 };
 
 // --servo, --alpha, --omega, --km-scale over what the robot (or the defaults) gave.
@@ -141,6 +142,9 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
                     "the settle time are measured over it)")
         ->check(CLI::Range(0.0, 10.0))
         ->capture_default_str();
+    sub->add_option("--figure", a->figure,
+                    "--axis: also run the step with both servo profiles and draw their phase "
+                    "planes, curves and the time-optimal move into this PNG (and its .csv)");
     return [a, tv, tick, div] {
         if (a->axis.empty() == (a->joint == 0)) {
             throw BadInput("pfr step: give either --axis (a cartesian tip step) or --joint");
@@ -192,6 +196,27 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
                 apply_servo(*a, o);
                 pfr::run::validate(o);
                 r = pfr::run::run_step(axis, a->size, o, a->settle);
+                if (!a->figure.empty()) {
+                    // The other profile with the same timing: PTOS's gains and model KM from the
+                    // robot file, the thesis' the listing's.
+                    pfr::run::RunOptions th = o, pt = o;
+                    pfr::run::RunArgs rt = ra, rpt = ra;
+                    rt.servo = "thesis";
+                    rpt.servo = "ptos";
+                    const auto rbt = pfr::run::load_robot(rt), rbp = pfr::run::load_robot(rpt);
+                    th.profile = pfr::run::ServoProfile::kThesis;
+                    th.km = rbt.model_km();
+                    pt.profile = pfr::run::ServoProfile::kPtos;
+                    pt.km = rbp.model_km();
+                    pt.alpha = rbp.servo.alpha;
+                    pt.omega = rbp.servo.omega;
+                    try {
+                        pfr::run::write_step_profiles_figure(axis, a->size, th, pt, a->figure);
+                    } catch (const std::runtime_error &e) {
+                        std::cerr << "pfr step: " << e.what() << "\n";
+                        return pfr::cli::kFailed;
+                    }
+                }
             }
         } catch (const std::invalid_argument &e) {
             throw BadInput(e.what());

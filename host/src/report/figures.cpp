@@ -319,7 +319,9 @@ Figure phase_plane_figure(const Trace &t, const Options &o) {
         fig.add_legend_entry("mean over 20 ms", mean_style(okabe_ito::black));
     }
     if (curves) {
-        fig.add_legend_entry(kCurveLabel, curve_style());
+        fig.add_legend_entry(o.servo.ptos ? "PTOS curve (linear zone, then the parabola)"
+                                          : kCurveLabel,
+                             curve_style());
     }
     for (size_t a = 0; a < 3; ++a) {
         Axes &ax = fig.add_axes(0, static_cast<int>(a));
@@ -354,7 +356,18 @@ Figure phase_plane_figure(const Trace &t, const Options &o) {
         ax.set_x_min_span(kMinSpan);
         ax.set_y_min_span(0.1);
     }
-    if (curves) {
+    if (curves && o.servo.ptos) {
+        std::string note = "PTOS curve into each waypoint: alpha = ";
+        for (size_t a = 0; a < 3; ++a) {
+            note += (a ? " / " : "") + num(o.servo.alpha[a], 3);
+        }
+        note += ", omega = ";
+        for (size_t a = 0; a < 3; ++a) {
+            note += (a ? " / " : "") + num(o.servo.omega[a], 4);
+        }
+        note += " rad/s (braking at alpha\u00b7KM\u00b7VSAT)";
+        fig.set_note(note);
+    } else if (curves) {
         std::string note = "switching curve into each waypoint: A\u00b7K\u2081 = ";
         for (size_t a = 0; a < 3; ++a) {
             note += (a ? " / " : "") + num(o.servo.a_k1(a), 4);
@@ -999,6 +1012,18 @@ double ServoCurves::a_k1(size_t j) const {
 }
 
 double ServoCurves::tip_velocity(size_t j, double e_in) const {
+    if (ptos) {
+        if (j >= 3 || !(km[j] > 0) || !(vsat[j] > 0) || !(alpha[j] > 0) || !(omega[j] > 0) ||
+            !(ro_in_per_rad > 0) || !std::isfinite(e_in)) {
+            return NAN;
+        }
+        const double a = km[j] * vsat[j], h = std::sqrt(alpha[j] / 2.0);
+        const double e = std::fabs(e_in) / ro_in_per_rad;
+        const double yl = a / (omega[j] * omega[j]);
+        const double f =
+            e <= yl ? omega[j] * h * e : std::sqrt(2.0 * alpha[j] * a * e) - a * h / omega[j];
+        return (e_in < 0 ? -1.0 : 1.0) * ro_in_per_rad * f;
+    }
     const double ak1 = a_k1(j);
     if (!std::isfinite(ak1) || !(ro_in_per_rad > 0) || j >= 3 || !(k[j] > 0) ||
         !std::isfinite(e_in)) {
@@ -1040,6 +1065,10 @@ ServoCurves servo_from_options_json(const std::string &options_json) {
         q16(*fw, "vsat_q16", c.vsat);
         q16(*fw, "k1_q16", c.k1);
         q16(*fw, "k_q16", c.k);
+        q16(*fw, "alpha_q16", c.alpha);
+        q16(*fw, "omega_q16", c.omega);
+        const auto pr = fw->find("profile");
+        c.ptos = pr != fw->end() && pr->is_number_integer() && pr->get<int>() == 1;
     }
     const auto str = [&j](const char *key) {
         const auto it = j.find(key);

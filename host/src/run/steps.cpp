@@ -13,6 +13,8 @@
 
 #include "pfr/common/fixq.hpp"
 #include "pfr/plant/time_optimal.hpp"
+#include "pfr/report/plot.hpp"
+#include "pfr/report/render.hpp"
 #include "pfr/run/sil.hpp"
 
 namespace pfr::run {
@@ -72,7 +74,8 @@ StepResult measure_step(Session &s, size_t a, double target, const RunOptions &o
 }
 } // namespace
 
-StepResult run_step(int axis, double size_in, const RunOptions &opt, double settle_s) {
+namespace {
+RunSpec step_spec(int axis, double size_in, const RunOptions &opt, double settle_s) {
     if (axis < 0 || axis > 2) {
         throw std::invalid_argument("--axis: must be x, y or z");
     }
@@ -86,7 +89,12 @@ StepResult run_step(int axis, double size_in, const RunOptions &opt, double sett
     spec.waypoints_in = {target};
     spec.options = opt;
     spec.options.settle_s = settle_s;
-    Session s(spec);
+    return spec;
+}
+} // namespace
+
+StepResult run_step(int axis, double size_in, const RunOptions &opt, double settle_s) {
+    Session s(step_spec(axis, size_in, opt, settle_s));
     const auto a = static_cast<size_t>(axis);
     StepResult r =
         measure_step(s, a, size_in, opt, opt.ro, [a](const TraceSample &x) { return x.tip_in[a]; });
@@ -149,6 +157,103 @@ StepResult run_joint_step(const std::shared_ptr<const robot::Robot> &rb, int joi
     r.axis = joint;
     r.size_in = size_rad;
     return r;
+}
+
+void write_step_profiles_figure(int axis, double size_in, const RunOptions &thesis,
+                                const RunOptions &ptos, const std::string &png_path) {
+    namespace rp = pfr::report;
+    const auto a = static_cast<size_t>(axis);
+    const double d = size_in / thesis.ro; // motor rad
+    const double sg = d < 0 ? -1.0 : 1.0;
+    rp::Figure fig(1600, 1000);
+    char title[160];
+    std::snprintf(title, sizeof title,
+                  "%c axis, a %.4g in step (%.4g rad): phase plane of both servo profiles",
+                  "XYZ"[a], size_in, d);
+    fig.set_title(title);
+    rp::Axes &ax = fig.add_axes();
+    ax.set_xlabel("motor position (rad)");
+    ax.set_ylabel("motor velocity (rad/s)");
+    ax.set_legend(rp::LegendLoc::best);
+    // Each profile's step as run (the plant's truth) and its curve into the target.
+    struct Run {
+        const RunOptions *o;
+        rp::Color color;
+        const char *name;
+        double settle_s;
+    };
+    std::vector<Run> runs = {{&thesis, rp::okabe_ito::vermillion, "thesis", -1.0},
+                             {&ptos, rp::okabe_ito::blue, "PTOS", -1.0}};
+    for (auto &r : runs) {
+        Session s(step_spec(axis, size_in, *r.o, 0.0));
+        const auto res = run_sil(s);
+        (void)res;
+        std::vector<double> x, v;
+        for (const auto &smp : s.trace().samples) {
+            x.push_back(smp.joint_q[a]);
+            v.push_back(smp.joint_vel[a]);
+        }
+        rp::Style st;
+        st.color = r.color;
+        st.width = 3.0;
+        ax.plot(std::move(x), std::move(v), st, std::string(r.name) + " servo, as run");
+        // Its curve: the velocity it commands at distance E from the target (the model's KM).
+        const double km = r.o->km[a], vsat = r.o->vsat[a];
+        std::vector<double> cx, cv;
+        for (int i = 0; i <= 400; i++) {
+            const double e = std::fabs(d) * (1.0 - i / 400.0);
+            double f;
+            if (r.o->profile == ServoProfile::kPtos) {
+                const double al = r.o->alpha[a], om = r.o->omega[a], h = std::sqrt(al / 2.0);
+                const double am = km * vsat, yl = am / (om * om);
+                f = e <= yl ? om * h * e : std::sqrt(2.0 * al * am * e) - am * h / om;
+            } else {
+                f = std::sqrt(2.0 * km * vsat) * r.o->k1[a] * std::sqrt(e) / r.o->k[a];
+            }
+            cx.push_back(d - sg * e);
+            cv.push_back(sg * f);
+        }
+        rp::Style cs;
+        cs.color = rp::lighten(r.color, 0.35);
+        cs.width = 2.0;
+        cs.dash = rp::Dash::dashed;
+        ax.plot(std::move(cx), std::move(cv), cs, std::string(r.name) + " switching curve");
+    }
+    // The time-optimal move of the real motor, simulated on the plant with its two switches.
+    const plant::CartesianModel model;
+    const plant::TimeOptimalMove m = plant::time_optimal_move(model, axis, thesis.vsat[a], d);
+    if (m.ok) {
+        plant::CartesianState st;
+        std::vector<double> x, v;
+        const double dt = m.time_s / 2000.0;
+        for (int i = 0; i < 2000; i++) {
+            const double t = i * dt;
+            const double u = (t < m.t1_s || t >= m.t2_s) ? sg : -sg;
+            Eigen::Vector3d volts = Eigen::Vector3d::Zero();
+            volts[axis] = u * thesis.vsat[a];
+            x.push_back(st.theta[axis]);
+            v.push_back(st.omega[axis]);
+            plant::step(model, st, volts, dt, t, 4);
+        }
+        x.push_back(st.theta[axis]);
+        v.push_back(st.omega[axis]);
+        rp::Style bs;
+        bs.color = rp::okabe_ito::black;
+        bs.width = 2.0;
+        bs.dash = rp::Dash::dotted;
+        char lab[96];
+        std::snprintf(lab, sizeof lab, "time-optimal move, %.3f ms (the bound)", m.time_s * 1e3);
+        ax.plot(std::move(x), std::move(v), bs, lab);
+    }
+    fig.set_note("the plant's motor position and velocity every tick; curves: the velocity each "
+                 "profile commands at distance E from the target (its model KM)");
+    const auto png = rp::encode_png(fig.render(), 3);
+    std::string csv_path = png_path;
+    if (csv_path.size() > 4 && csv_path.compare(csv_path.size() - 4, 4, ".png") == 0) {
+        csv_path.resize(csv_path.size() - 4);
+    }
+    rp::write_file_atomic(png_path, png.data(), png.size());
+    rp::write_file_atomic(csv_path + ".csv", fig.csv());
 }
 
 const std::vector<Table42Row> &table_4_2() {

@@ -27,6 +27,12 @@ struct ServoCurves {
     std::array<double, 3> vsat{NAN, NAN, NAN}; // drive saturation VSAT, V
     std::array<double, 3> k1{NAN, NAN, NAN};   // switching-curve margin K1
     std::array<double, 3> k{NAN, NAN, NAN};    // velocity feedback gain K
+    // The profile (firmware.profile: 0 thesis, 1 PTOS) and PTOS's decel fraction and linear-zone
+    // natural frequency (rad/s): PTOS's curve is f(E) = omega*h*|E| within yl = KM*VSAT/omega^2,
+    // else sqrt(2*alpha*KM*VSAT*|E|) - KM*VSAT*h/omega, h = sqrt(alpha/2) (servo.c, "PTOS").
+    bool ptos = false;
+    std::array<double, 3> alpha{NAN, NAN, NAN};
+    std::array<double, 3> omega{NAN, NAN, NAN};
     // Tip inches per motor radian when the tip is the joints scaled (the cartesian robot); NaN
     // for a robot whose tip is not (no curve on the tip's phase plane).
     double ro_in_per_rad = NAN;

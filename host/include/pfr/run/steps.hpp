@@ -44,6 +44,14 @@ StepResult run_step(int axis, double size_in, const RunOptions &opt, double sett
 StepResult run_joint_step(const std::shared_ptr<const robot::Robot> &rb, int joint, double size_rad,
                           const Vec3 &pose, const RunOptions &opt, double settle_s = 0.02);
 
+// The phase plane of one cartesian step on `axis` of `size_in` (velocity against position, motor
+// rad) run with both servo profiles (`thesis`, `ptos`: their options), each with its switching
+// curve, and the trajectory of the time-optimal move (plant::time_optimal_move, simulated on the
+// plant): written to png_path, and the points drawn to png_path with .csv for .png. Throws
+// std::runtime_error naming the file when it cannot be written.
+void write_step_profiles_figure(int axis, double size_in, const RunOptions &thesis,
+                                const RunOptions &ptos, const std::string &png_path);
+
 // A row of Table 4.2: DSL program, its step size and the thesis' completion time per axis.
 struct Table42Row {
     std::string program; // ROBSIM1, ROBSIM2, ROBSIM3, ROBSIM2N
