@@ -262,8 +262,8 @@ TEST(SweepCli, RowEqualsPfrRun) {
     EXPECT_EQ(row["every_waypoint_once_in_order"], sum["every_waypoint_once_in_order"]);
     // and the same drive metrics, per joint; the circle moves every joint (from home to z = 0.5,
     // then around in x and y), so each has a copper loss > 0 (R recorded: the robot file's).
-    for (const char *k :
-         {"copper_loss_j", "peak_current_a", "drive_sign_changes", "drive_sign_changes_per_s"}) {
+    for (const char *k : {"copper_loss_j", "peak_current_a", "drive_sign_changes",
+                          "drive_sign_changes_per_s", "drive_reversals_per_s"}) {
         ASSERT_TRUE(sum.contains(k)) << k;
         EXPECT_EQ(row[k], sum[k]) << k;
     }
@@ -444,4 +444,35 @@ TEST(SweepCli, VmiiBracketsTheBound) {
     EXPECT_EQ(j["vmii"]["runs"].get<std::size_t>(), j["rows"].size());
 }
 
+// GIVEN --servo ptos on a sweep and a grid axis servo=thesis,ptos
+// WHEN they run
+// THEN each PTOS row is `pfr run --servo ptos`'s run (same hash), and the grid's rows differ by
+// profile: the option reaches every run.
+TEST(SweepCli, ServoProfileReachesEveryRun) {
+    TempDir t;
+    ASSERT_EQ(
+        pfr("sweep interval --servo ptos --intervals 0.003 --excitation ramp -q --out " + t / "i")
+            .rc,
+        0);
+    ASSERT_EQ(pfr("sweep grid circle --fix method=velocity --fix interval=0.003 --fix "
+                  "excitation=ramp --set servo=thesis,ptos -q --out " +
+                  t / "g")
+                  .rc,
+              0);
+    ASSERT_EQ(pfr("run circle --servo ptos --method velocity --interval 0.003 --excitation ramp "
+                  "--no-report -q --out " +
+                  t / "r")
+                  .rc,
+              0);
+    const auto sum = nlohmann::json::parse(slurp(t / "r/summary.json"));
+    const auto irow = nlohmann::json::parse(slurp(t / "i/sweep.json"))["rows"][0];
+    const auto grows = nlohmann::json::parse(slurp(t / "g/sweep.json"))["rows"];
+    ASSERT_EQ(grows.size(), 2u);
+    EXPECT_EQ(irow["command_hash"], sum["command_hash"]);
+    EXPECT_EQ(grows[1]["command_hash"], sum["command_hash"]);
+    EXPECT_NE(grows[0]["command_hash"], grows[1]["command_hash"]);
+    EXPECT_EQ(sum["config"]["firmware"]["profile"], 1);
+}
+
 } // namespace
+

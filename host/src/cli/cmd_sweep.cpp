@@ -71,8 +71,17 @@ struct Common {
     bool json = false;
     bool quiet = false;
     std::string robot = "cartesian";
+    std::string servo; // --servo: every run's servo profile (empty: the robot file's)
     double tolerance_mil = pfr::run::kDefaultToleranceMil;
     bool run_reports = false;
+    // The options every run of the sweep shares after the path: --robot, and --servo if given.
+    std::vector<std::string> robot_args() const {
+        std::vector<std::string> v = {"--robot", robot};
+        if (!servo.empty()) {
+            v.insert(v.end(), {"--servo", servo});
+        }
+        return v;
+    }
 };
 
 // `runs`: the sweep is of `pfr run`s (not Table 4.2's steps): robot, verdict, per-run reports.
@@ -94,6 +103,10 @@ void add_common(CLI::App *sub, Common &c, const std::string &default_out, bool r
     }
     sub->add_option("--robot", c.robot, "robot: a shipped name or a robot TOML file")
         ->capture_default_str();
+    sub->add_option("--servo", c.servo,
+                    "every run's servo profile: thesis or ptos (default: the robot file's; `pfr sweep grid "
+                    "--set servo=thesis,ptos` sweeps it)")
+        ->check(CLI::IsMember({"thesis", "ptos"}));
     sub->add_option("--tolerance", c.tolerance_mil,
                     "each run's verdict: tolerance on the path error at advances, mil")
         ->capture_default_str();
@@ -621,7 +634,11 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
         if (interval->parsed()) {
             SweepGrid g;
             g.kind = "interval";
-            g.base = {ia->path, "--robot", ia->c.robot, "--method", "velocity"};
+            g.base = {ia->path};
+            for (const auto &w : ia->c.robot_args()) {
+                g.base.push_back(w);
+            }
+            g.base.insert(g.base.end(), {"--method", "velocity"});
             if (!std::isnan(ia->tv_frac)) {
                 g.base.insert(g.base.end(), {"--tv-frac", pfr::run::num17(ia->tv_frac)});
             }
@@ -636,8 +653,11 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
         if (valmin->parsed()) {
             SweepGrid g;
             g.kind = "valmin";
-            g.base = {"?",        "--robot",      va->c.robot,   "--method",
-                      "position", "--excitation", va->excitation};
+            g.base = {"?"};
+            for (const auto &w : va->c.robot_args()) {
+                g.base.push_back(w);
+            }
+            g.base.insert(g.base.end(), {"--method", "position", "--excitation", va->excitation});
             if (va->points != 0) {
                 g.base.insert(g.base.end(), {"--points", std::to_string(va->points)});
             }
@@ -658,8 +678,11 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
             } catch (const std::invalid_argument &e) {
                 throw BadInput(e.what());
             }
-            std::vector<std::string> base = {ma->path,   "--robot",      ma->c.robot,   "--method",
-                                             "velocity", "--excitation", ma->excitation};
+            std::vector<std::string> base = {ma->path};
+            for (const auto &w : ma->c.robot_args()) {
+                base.push_back(w);
+            }
+            base.insert(base.end(), {"--method", "velocity", "--excitation", ma->excitation});
             if (!std::isnan(ma->tv_frac)) {
                 base.insert(base.end(), {"--tv-frac", pfr::run::num17(ma->tv_frac)});
             }
@@ -708,7 +731,10 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
         if (grid->parsed()) {
             SweepGrid g;
             g.kind = "grid";
-            g.base = {ga->path, "--robot", ga->c.robot};
+            g.base = {ga->path};
+            for (const auto &w : ga->c.robot_args()) {
+                g.base.push_back(w);
+            }
             for (const auto &f : ga->fixed) {
                 const auto eq = f.find('=');
                 if (eq == std::string::npos || eq == 0 || eq + 1 == f.size()) {

@@ -88,6 +88,9 @@ void read_drive_metrics(SweepRow &row, const nlohmann::json &j) {
     row.peak_current_a = numbers3(j.at("peak_current_a"));
     row.drive_sign_changes = j.at("drive_sign_changes").get<std::array<uint64_t, 3>>();
     row.drive_sign_changes_per_s = numbers3(j.at("drive_sign_changes_per_s"));
+    if (j.contains("drive_reversals_per_s")) { // since PTOS (issue 14); older rows: NaN
+        row.drive_reversals_per_s = numbers3(j.at("drive_reversals_per_s"));
+    }
 }
 
 // A row from a run's summary.json (in memory or as written): the same keys either way.
@@ -544,6 +547,7 @@ nlohmann::json sweep_json(const SweepGrid &g, const std::vector<SweepRow> &rows,
                 row["peak_current_a"] = r.peak_current_a;
                 row["drive_sign_changes"] = r.drive_sign_changes;
                 row["drive_sign_changes_per_s"] = r.drive_sign_changes_per_s;
+                row["drive_reversals_per_s"] = r.drive_reversals_per_s; // NaN: null
             }
         }
         if (!r.message.empty()) {
@@ -611,7 +615,8 @@ std::string sweep_csv(const SweepGrid &g, const std::vector<SweepRow> &rows) {
              "peak_z_mil,peak_distance_mil,rms_distance_mil,every_waypoint_once_in_order,"
              "command_hash,copper_loss_x_j,copper_loss_y_j,copper_loss_z_j,peak_current_x_a,"
              "peak_current_y_a,peak_current_z_a,sign_changes_x,sign_changes_y,sign_changes_z,"
-             "sign_changes_x_per_s,sign_changes_y_per_s,sign_changes_z_per_s\n";
+             "sign_changes_x_per_s,sign_changes_y_per_s,sign_changes_z_per_s,reversals_x_per_s,"
+             "reversals_y_per_s,reversals_z_per_s\n";
     }
     auto g6 = [](double v) {
         char t[32];
@@ -647,6 +652,9 @@ std::string sweep_csv(const SweepGrid &g, const std::vector<SweepRow> &rows) {
         }
         for (std::size_t k = 0; k < 3; k++) {
             o << "," << (r.drive_metrics ? g6(r.drive_sign_changes_per_s[k]) : "");
+        }
+        for (std::size_t k = 0; k < 3; k++) {
+            o << "," << (r.drive_metrics ? g6(r.drive_reversals_per_s[k]) : "");
         }
         o << "\n";
     }

@@ -83,6 +83,8 @@ struct SweepRow {
     std::array<double, 3> peak_current_a{NAN, NAN, NAN};
     std::array<uint64_t, 3> drive_sign_changes{};
     std::array<double, 3> drive_sign_changes_per_s{NAN, NAN, NAN};
+    // Through +-1 % VSAT (summary.json's drive_reversals_per_s); NaN: not recorded.
+    std::array<double, 3> drive_reversals_per_s{NAN, NAN, NAN};
     double thesis_s = NAN; // steps: Table 4.2's time for this step and axis
     double bound_s = NAN;  // steps: the time-optimal move's (StepResult::bound_s)
     double settle_s = NAN; // steps: the plant settled within VALMIN (StepResult::settle_s; NaN:
