@@ -484,13 +484,21 @@ bool running(pid_t pid) {
 }
 } // namespace
 
-// GIVEN `pfr run --mode hil` running the circle, WHEN it is SIGKILLed, THEN the pfr-mcu it
-// started (--exit-with-parent) ends within a second instead of living on as an orphan.
-TEST(RunHilFaults, KillPfrRunItsMcuEnds) {
-    pfr::run::enter_private_netns();
+// GIVEN `pfr run --mode hil` running the circle (on its private namespace, or with --lcm-url on a
+// network it is given: issue 16 finding 7, where the MCU was left an orphan), WHEN it is
+// SIGKILLed, THEN the pfr-mcu it started (--exit-with-parent) ends within a second instead of
+// living on as an orphan.
+class RunHilKill : public ::testing::TestWithParam<bool> {};
+
+TEST_P(RunHilKill, KillPfrRunItsMcuEnds) {
+    pfr::run::enter_private_netns(); // with --lcm-url too: the URL's network is this namespace's
     TempDir tmp;
     const std::string out = tmp / "out";
-    auto run_proc = spawn(kPfr, {"run", "circle", "--mode", "hil", "--no-report", "--out", out});
+    std::vector<std::string> args = {"run", "circle", "--mode", "hil", "--no-report", "--out", out};
+    if (GetParam()) {
+        args.insert(args.end(), {"--lcm-url", "udpm://239.255.76.67:7667?ttl=0"});
+    }
+    auto run_proc = spawn(kPfr, args);
     std::vector<pid_t> mcu;
     for (int i = 0; i < 100 && (mcu.empty() || !fs::exists(out + "/run.lcmlog.part")); i++) {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
@@ -508,6 +516,11 @@ TEST(RunHilFaults, KillPfrRunItsMcuEnds) {
     EXPECT_LT(gone_s, 1.0);
     // pfr-plant then loses its MCU and ends by itself.
 }
+
+INSTANTIATE_TEST_SUITE_P(RunHilFaults, RunHilKill, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool> &i) {
+                             return i.param ? std::string("lcm_url") : std::string("private");
+                         });
 
 // GIVEN `pfr run --mode hil` under way, WHEN SIGINT reaches pfr run alone (kill PID: it forwards
 // it to its plant) or its whole process group (kill -PGID, as Ctrl-C does: pfr run, pfr-plant and

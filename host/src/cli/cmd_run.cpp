@@ -67,9 +67,11 @@ pfr::run::RunMeta run_hil(const pfr::run::RunArgs &a, bool quiet) {
     std::remove((a.out + "/plant.json").c_str());
     const std::string pil_stats = a.out + "/pil.json";
     std::remove(pil_stats.c_str());
+    // The MCU this run starts is this run's, on a private namespace or a real network alike: it
+    // ends with pfr run (issue 16: with --lcm-url it was left running, parent 1).
     std::vector<std::string> mcu_args{"--exit-with-parent"};
     if (!a.lcm_url.empty()) {
-        mcu_args = {"--lcm-url", a.lcm_url};
+        mcu_args.insert(mcu_args.end(), {"--lcm-url", a.lcm_url});
     }
     if (pil) {
         mcu_args.insert(mcu_args.end(), {"--stats", pil_stats}); // both ends' counters

@@ -4,8 +4,13 @@
 
 #include "pfr/run/command_hash.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <lcm/eventlog.h>
+#include <lcm/lcm.h>
+#include <sstream>
 #include <sys/stat.h>
 
 #include "pfr/common/fixq.hpp"
@@ -78,52 +83,286 @@ const char *mcu_state_name(int s) {
     return "?";
 }
 
+namespace {
+
+// The LCM event-log framing (liblcm eventlog.c): per event, big-endian, sync word, event number,
+// timestamp, channel length, data length, then the channel and the data.
+constexpr uint32_t kSyncWord = 0xEDA1DA01u;
+constexpr uint64_t kEventHeaderBytes = 4 + 8 + 8 + 4 + 4;
+// A channel name as LCM publishes it (lcm.h LCM_MAX_CHANNEL_NAME_LENGTH = 63): a longer one cannot
+// come from an LCM bus or from EventLogWriter (pfr's channels are PFR_*, a dozen characters).
+constexpr int32_t kMaxChannelBytes = LCM_MAX_CHANNEL_NAME_LENGTH;
+// The most waypoints a run can have: the path generator's own cap (path.hpp kMaxPointsLimit).
+constexpr int32_t kMaxWaypoints = 10000000;
+// Bytes per waypoint in run_info_t: waypoints_in, waypoints_q and path_in, 3 doubles each.
+constexpr uint64_t kRunInfoBytesPerWaypoint = 3 * 3 * 8;
+// The largest event data: a run_info_t at kMaxWaypoints plus 64 MiB of strings. Every other pfr
+// message is a few hundred bytes. An event must also fit in the file, which bounds what is
+// allocated for it by the file's size.
+constexpr uint64_t kMaxEventDataBytes =
+    kRunInfoBytesPerWaypoint * static_cast<uint64_t>(kMaxWaypoints) + (64u << 20);
+// Joint arrays in every pfr message are [3].
+constexpr int kMaxJoints = 3;
+
+uint64_t be_uint(const uint8_t *p, int n) {
+    uint64_t v = 0;
+    for (int i = 0; i < n; i++) {
+        v = (v << 8) | p[i];
+    }
+    return v;
+}
+
+int32_t be_i32(const uint8_t *p) {
+    return static_cast<int32_t>(static_cast<uint32_t>(be_uint(p, 4)));
+}
+
+double be_double(const uint8_t *p) {
+    const uint64_t bits = be_uint(p, 8);
+    double d = 0;
+    std::memcpy(&d, &bits, sizeof d);
+    return d;
+}
+
+std::string hex32(uint32_t v) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "0x%08X", v);
+    return buf;
+}
+
+std::string num(double v) {
+    std::ostringstream s;
+    s.precision(17);
+    s << v;
+    return s.str();
+}
+
+// One event as the file frames it.
+struct RawEvent {
+    uint64_t index = 0; // position in the file, from 0 (EventLogWriter's event number)
+    std::string channel;
+    std::vector<uint8_t> data;
+};
+
+// Reads the file's events one by one and checks the framing before anything is allocated for
+// them: every event starts with the sync word right where the previous one ended, its lengths are
+// within the limits above and the event fits in the file. Nothing is skipped in between (liblcm
+// would search for the next sync word and silently drop whatever it passes).
+class FrameReader {
+  public:
+    enum class Next { kEvent, kEnd, kCut };
+
+    FrameReader(const std::string &path, uint64_t size) : path_(path), size_(size) {
+        f_ = std::fopen(path.c_str(), "rb");
+        if (f_ == nullptr) {
+            throw LogError(path + ": cannot open");
+        }
+    }
+    ~FrameReader() {
+        if (f_ != nullptr) {
+            std::fclose(f_);
+        }
+    }
+    FrameReader(const FrameReader &) = delete;
+    FrameReader &operator=(const FrameReader &) = delete;
+
+    // The next event into `ev`; kEnd at the end of the file; kCut when the file ends inside an
+    // event (cut_ says where). A framing error throws LogError naming the event and field.
+    Next next(RawEvent &ev) {
+        if (pos_ == size_) {
+            return Next::kEnd;
+        }
+        const uint64_t left = size_ - pos_;
+        uint8_t h[kEventHeaderBytes];
+        const uint64_t got = read(h, std::min<uint64_t>(left, kEventHeaderBytes));
+        if (got >= 4 && static_cast<uint32_t>(be_uint(h, 4)) != kSyncWord) {
+            fail("no sync word at byte " + std::to_string(pos_) + " (" +
+                 hex32(static_cast<uint32_t>(be_uint(h, 4))) + ", expected " + hex32(kSyncWord) +
+                 ")");
+        }
+        if (got < kEventHeaderBytes) {
+            return cut("its header has " + std::to_string(got) + " of " +
+                       std::to_string(kEventHeaderBytes) + " bytes");
+        }
+        const int32_t channel_len = be_i32(h + 20);
+        const int32_t data_len = be_i32(h + 24);
+        if (channel_len < 1 || channel_len > kMaxChannelBytes) {
+            fail("channel length " + std::to_string(channel_len) + " not in [1, " +
+                 std::to_string(kMaxChannelBytes) + "]");
+        }
+        if (data_len < 0 || static_cast<uint64_t>(data_len) > kMaxEventDataBytes) {
+            fail("data length " + std::to_string(data_len) + " not in [0, " +
+                 std::to_string(kMaxEventDataBytes) + "]");
+        }
+        const uint64_t body = static_cast<uint64_t>(channel_len) + static_cast<uint64_t>(data_len);
+        if (body > left - kEventHeaderBytes) {
+            return cut("its channel and data (" + std::to_string(body) +
+                       " bytes) go past the end of the file");
+        }
+        ev.index = index_;
+        ev.channel.resize(static_cast<size_t>(channel_len));
+        ev.data.resize(static_cast<size_t>(data_len));
+        if (read(reinterpret_cast<uint8_t *>(ev.channel.data()), ev.channel.size()) !=
+                ev.channel.size() ||
+            read(ev.data.data(), ev.data.size()) != ev.data.size()) {
+            return cut("a read stopped short"); // the file shrank under us
+        }
+        pos_ += kEventHeaderBytes + body;
+        index_++;
+        return Next::kEvent;
+    }
+
+    uint64_t events() const { return index_; }
+    // Where the file ended inside an event: "truncated at event N (byte B of S: ...)".
+    const std::string &cut_message() const { return cut_; }
+
+  private:
+    uint64_t read(uint8_t *p, uint64_t n) {
+        return n == 0 ? 0 : std::fread(p, 1, static_cast<size_t>(n), f_);
+    }
+    [[noreturn]] void fail(const std::string &what) const {
+        throw LogError(path_ + ": event " + std::to_string(index_) + ": " + what);
+    }
+    Next cut(const std::string &why) {
+        cut_ = "truncated at event " + std::to_string(index_) + " (byte " + std::to_string(pos_) +
+               " of " + std::to_string(size_) + ": " + why + ")";
+        return Next::kCut;
+    }
+
+    std::string path_;
+    uint64_t size_ = 0;
+    std::FILE *f_ = nullptr;
+    uint64_t pos_ = 0;
+    uint64_t index_ = 0;
+    std::string cut_;
+};
+
+// Checks a PFR_RUN_INFO record's lengths before the generated decoder sizes anything by them
+// (it resizes the waypoint arrays by num_waypoints and takes string lengths as given): every
+// string's length in [1, what is left], num_waypoints in [0, kMaxWaypoints] and exactly as many
+// waypoints as the record holds. `where` prefixes the message ("LOG: event N").
+void check_run_info_layout(const std::vector<uint8_t> &d, const std::string &where) {
+    const auto bad = [&where](const std::string &what) {
+        throw LogError(where + ": PFR_RUN_INFO " + what);
+    };
+    const uint64_t n = d.size();
+    uint64_t pos = 8 + 8 + 4 + 4; // fingerprint, utime, run_id, version
+    for (const char *field : {"path", "mode", "robot", "options_json"}) {
+        if (n < pos + 4) {
+            bad("ends before " + std::string(field));
+        }
+        const int32_t len = be_i32(d.data() + pos);
+        pos += 4;
+        if (len < 1 || static_cast<uint64_t>(len) > n - pos) {
+            bad(std::string(field) + " length " + std::to_string(len) + " not in [1, " +
+                std::to_string(n - pos) + "]");
+        }
+        pos += static_cast<uint64_t>(len);
+    }
+    if (n < pos + 8 + 8 + 4) {
+        bad("ends before num_waypoints");
+    }
+    pos += 8 + 8; // tick_s, ro
+    const int32_t nw = be_i32(d.data() + pos);
+    pos += 4;
+    if (nw < 0 || nw > kMaxWaypoints) {
+        bad("num_waypoints " + std::to_string(nw) + " not in [0, " + std::to_string(kMaxWaypoints) +
+            "]");
+    }
+    const uint64_t want = static_cast<uint64_t>(nw) * kRunInfoBytesPerWaypoint;
+    if (n - pos != want) {
+        bad("num_waypoints " + std::to_string(nw) + " does not match the waypoints it holds (" +
+            std::to_string(n - pos) + " bytes, " + std::to_string(want) + " expected)");
+    }
+}
+
+// The values of a decoded PFR_RUN_INFO that the report computes with.
+void check_run_info_values(const pfr::run_info_t &ri, const std::string &where) {
+    const auto bad = [&where](const std::string &what) {
+        throw LogError(where + ": PFR_RUN_INFO " + what);
+    };
+    if (!(std::isfinite(ri.tick_s) && ri.tick_s > 0 && ri.tick_s <= 1)) {
+        bad("tick_s " + num(ri.tick_s) + " not in (0, 1] s");
+    }
+    if (!(std::isfinite(ri.ro) && ri.ro > 0)) {
+        bad("ro " + num(ri.ro) + " is not a finite positive number");
+    }
+    const auto finite = [&bad](const std::vector<std::vector<double>> &v, const char *field) {
+        for (size_t i = 0; i < v.size(); i++) {
+            for (size_t j = 0; j < v[i].size(); j++) {
+                if (!std::isfinite(v[i][j])) {
+                    bad(std::string(field) + "[" + std::to_string(i) + "][" + std::to_string(j) +
+                        "] is " + num(v[i][j]));
+                }
+            }
+        }
+    };
+    finite(ri.waypoints_in, "waypoints_in");
+    finite(ri.waypoints_q, "waypoints_q");
+    finite(ri.path_in, "path_in");
+}
+
+} // namespace
+
 LogContents read_log(const std::string &path) {
     struct stat st {};
     if (stat(path.c_str(), &st) != 0) {
         throw LogError(path + ": no such file");
     }
+    if (!S_ISREG(st.st_mode)) {
+        throw LogError(path + ": not a regular file");
+    }
     if (st.st_size == 0) {
         throw LogError(path + ": empty file, not an LCM log");
     }
-    lcm_eventlog_t *log = lcm_eventlog_create(path.c_str(), "r");
-    if (log == nullptr) {
-        throw LogError(path + ": cannot open");
-    }
+    // The size when we start: a .part log still being written is read up to here.
+    FrameReader frames(path, static_cast<uint64_t>(st.st_size));
     LogContents out;
     bool have_info = false;
+    uint64_t info_event = 0;
     int64_t next_tick = 0;
     uint64_t hash = kCommandHashInit;
     std::unique_ptr<kinematics::Kinematics> kin;
-    long good_end = 0;              // file offset just after the last complete event
     pfr::drive_command_t pending{}; // the command for next_tick, waiting for its truth
     bool have_pending = false;
-    for (;;) {
-        lcm_eventlog_event_t *ev = lcm_eventlog_read_next_event(log);
-        if (ev == nullptr) {
-            break;
+    uint64_t pending_event = 0; // its event number
+    const auto where = [&path](uint64_t event) {
+        return path + ": event " + std::to_string(event);
+    };
+    const auto skip = [&out, &where](uint64_t event, const std::string &why) {
+        if (out.skipped_events == 0) {
+            out.first_skipped = where(event) + ": " + why;
         }
-        good_end = std::ftell(log->f);
+        out.skipped_events++;
+    };
+    RawEvent ev;
+    FrameReader::Next got = FrameReader::Next::kEnd;
+    while ((got = frames.next(ev)) == FrameReader::Next::kEvent) {
         out.events++;
-        const std::string ch(ev->channel, static_cast<size_t>(ev->channellen));
-        const auto *data = ev->data;
-        const int len = ev->datalen;
+        const std::string &ch = ev.channel;
+        const auto *data = ev.data.data();
+        const int len = static_cast<int>(ev.data.size());
         if (ch == PFR_CH_RUN_INFO) {
-            if (out.info.decode(data, 0, len) < 0) {
-                lcm_eventlog_free_event(ev);
-                lcm_eventlog_destroy(log);
-                throw LogError(path + ": event " + std::to_string(out.events) +
-                               ": PFR_RUN_INFO does not decode");
+            if (have_info) {
+                // A second run appended (two logs concatenated, or a recording of the bus across
+                // two runs): its ticks would be merged into the first's trace.
+                throw LogError(where(ev.index) + ": a second PFR_RUN_INFO (the first is event " +
+                               std::to_string(info_event) +
+                               "): the log holds more than one run; report each run's own log");
             }
+            check_run_info_layout(ev.data, where(ev.index));
+            if (out.info.decode(data, 0, len) < 0) {
+                throw LogError(where(ev.index) + ": PFR_RUN_INFO does not decode");
+            }
+            check_run_info_values(out.info, where(ev.index));
             have_info = true;
+            info_event = ev.index;
             try {
                 const auto opts = nlohmann::json::parse(out.info.options_json);
                 kin = kinematics_from_json(opts.at("kinematics"));
             } catch (const std::exception &e) {
-                lcm_eventlog_free_event(ev);
-                lcm_eventlog_destroy(log);
-                throw LogError(path + ": PFR_RUN_INFO: no usable kinematics in options_json (" +
-                               e.what() + ")");
+                throw LogError(where(ev.index) +
+                               ": PFR_RUN_INFO: no usable kinematics in options_json (" + e.what() +
+                               ")");
             }
             out.trace.name = out.info.path;
             out.trace.tick_s = out.info.tick_s;
@@ -156,33 +395,88 @@ LogContents read_log(const std::string &path) {
             }
         } else if (ch == PFR_CH_STATUS) {
             pfr::mcu_status_t ms{};
+            if (ms.decode(data, 0, len) < 0) {
+                skip(ev.index, "PFR_STATUS does not decode");
+                continue;
+            }
             // The latest of this run: the MCU counts up, a re-ordered older one is not news.
-            if (ms.decode(data, 0, len) >= 0 && have_info && ms.run_id == out.info.run_id &&
+            if (have_info && ms.run_id == out.info.run_id &&
                 (!out.have_status || ms.ticks >= out.last_status.ticks)) {
                 out.last_status = ms;
                 out.have_status = true;
             }
         } else if (ch == PFR_CH_COMMAND) {
             pfr::drive_command_t cmd{};
+            if (cmd.decode(data, 0, len) < 0) {
+                skip(ev.index, "PFR_COMMAND does not decode");
+                continue;
+            }
             // A tick before next_tick: re-sent or stale (the plant applied the first one only).
             // A later one: a recording of the bus that lost messages skips ahead (gap_ticks).
-            if (cmd.decode(data, 0, len) < 0 || cmd.tick < next_tick || !have_info ||
-                cmd.run_id != out.info.run_id || (have_pending && cmd.tick <= pending.tick)) {
-                lcm_eventlog_free_event(ev);
+            if (cmd.tick < next_tick || !have_info || cmd.run_id != out.info.run_id ||
+                (have_pending && cmd.tick <= pending.tick)) {
                 continue;
+            }
+            // What sizes or indexes anything, against the run's own header.
+            const int32_t nw = out.info.num_waypoints;
+            const auto bad = [&where, &ev](const std::string &what) {
+                throw LogError(where(ev.index) + ": PFR_COMMAND " + what);
+            };
+            if (cmd.tick == INT64_MAX) {
+                bad("tick " + std::to_string(cmd.tick) + " out of range");
+            }
+            if (cmd.num_joints < 0 || cmd.num_joints > kMaxJoints) {
+                bad("num_joints " + std::to_string(cmd.num_joints) + " not in [0, " +
+                    std::to_string(kMaxJoints) + "]");
+            }
+            if (cmd.wp_index < -1 || cmd.wp_index > nw) {
+                bad("wp_index " + std::to_string(cmd.wp_index) + " not in [-1, " +
+                    std::to_string(nw) + "] (num_waypoints " + std::to_string(nw) + ")");
+            }
+            if (cmd.done_count < 0 || cmd.done_count > nw) {
+                bad("done_count " + std::to_string(cmd.done_count) + " not in [0, " +
+                    std::to_string(nw) + "] (num_waypoints " + std::to_string(nw) + ")");
+            }
+            if (cmd.done_count > 0 &&
+                (cmd.done_first < 0 || cmd.done_first > nw - cmd.done_count)) {
+                bad("done_first " + std::to_string(cmd.done_first) + " with done_count " +
+                    std::to_string(cmd.done_count) + " not within the " + std::to_string(nw) +
+                    " waypoints");
             }
             // Applied when its tick's truth comes: in the plant's log the next event; in an
             // lcm-logger recording of the bus, after whatever else was published meanwhile.
             pending = cmd;
             have_pending = true;
+            pending_event = ev.index;
         } else if (ch == PFR_CH_TRUTH) {
             pfr::plant_truth_t t{};
-            if (!have_pending || t.decode(data, 0, len) < 0 || t.tick != pending.tick) {
-                lcm_eventlog_free_event(ev);
+            if (t.decode(data, 0, len) < 0) {
+                skip(ev.index, "PFR_TRUTH does not decode");
                 continue;
+            }
+            if (!have_pending || t.tick != pending.tick) {
+                continue;
+            }
+            if (t.num_joints < 0 || t.num_joints > kMaxJoints) {
+                throw LogError(where(ev.index) + ": PFR_TRUTH num_joints " +
+                               std::to_string(t.num_joints) + " not in [0, " +
+                               std::to_string(kMaxJoints) + "]");
+            }
+            if (!std::isfinite(t.t)) {
+                throw LogError(where(ev.index) + ": PFR_TRUTH t " + num(t.t) + " is not finite");
             }
             const pfr::drive_command_t &c = pending;
             have_pending = false;
+            // Each waypoint completes once: more completions than the run has waypoints is a
+            // corrupt log (and would grow the advances without bound).
+            if (static_cast<uint64_t>(c.done_count) >
+                static_cast<uint64_t>(out.info.num_waypoints) - out.done_order.size()) {
+                throw LogError(where(pending_event) + ": PFR_COMMAND done_count " +
+                               std::to_string(c.done_count) + " after " +
+                               std::to_string(out.done_order.size()) +
+                               " completed: more than the run's num_waypoints " +
+                               std::to_string(out.info.num_waypoints));
+            }
             out.gap_ticks += static_cast<uint64_t>(c.tick - next_tick);
             next_tick = c.tick;
             hash = command_hash_add(hash, c.volt);
@@ -214,10 +508,8 @@ LogContents read_log(const std::string &path) {
                 a.index = idx;
                 a.tick = s.tick;
                 a.t = s.t;
-                if (idx < out.trace.waypoints_in.size()) {
-                    a.waypoint_in = out.trace.waypoints_in[idx];
-                    a.waypoint_q = out.trace.waypoints_q[idx];
-                }
+                a.waypoint_in = out.trace.waypoints_in[idx];
+                a.waypoint_q = out.trace.waypoints_q[idx];
                 a.tip_in = s.tip_in;
                 a.joint_q = s.joint_q;
                 a.model_q = s.model_q;
@@ -226,20 +518,14 @@ LogContents read_log(const std::string &path) {
             out.final_state = mcu_state_name(c.state);
             next_tick++;
         }
-        if (ev != nullptr) {
-            lcm_eventlog_free_event(ev);
-        }
     }
-    // lcm_eventlog_read_next_event returns NULL at the end and on a cut-off event alike: a log
-    // that stops short of its size was truncated (a run killed mid-write, a partial copy).
-    const long pos = good_end;
-    lcm_eventlog_destroy(log);
     const bool part =
         path.size() > 5 && path.compare(path.size() - 5, 5, ".part") == 0; // still being written
     out.complete = !part;
-    if (!part && out.events > 0 && pos >= 0 && pos < static_cast<long>(st.st_size)) {
-        throw LogError(path + ": truncated: the event after byte " + std::to_string(pos) + " of " +
-                       std::to_string(st.st_size) + " is incomplete");
+    // A .part log may end inside its last event (the writer was killed mid-write): what it holds
+    // up to there. A closed log that does is a partial copy or a cut file.
+    if (got == FrameReader::Next::kCut && !part) {
+        throw LogError(path + ": " + frames.cut_message());
     }
     if (out.events == 0) {
         throw LogError(path + ": no events (not an LCM log, or truncated at the start)");

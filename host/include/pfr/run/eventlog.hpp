@@ -57,6 +57,10 @@ struct LogContents {
     // Ticks whose command or truth is missing (0 in a plant's own log; a recording of the bus by
     // lcm-logger can lose UDP datagrams): skipped; the command hash and the trace cover the rest.
     uint64_t gap_ticks = 0;
+    // pfr events that do not decode (a damaged log): skipped, counted, the first one named
+    // ("LOG: event N: PFR_COMMAND does not decode").
+    uint64_t skipped_events = 0;
+    std::string first_skipped;
 };
 
 // The MCU's sequencer state as the log and summary name it: idle, running, done, fault ("?").
@@ -65,6 +69,17 @@ const char *mcu_state_name(int state);
 // Reads a run log. Commands are taken once per tick, in tick order (re-sent duplicates are
 // skipped), each paired with the plant truth of that tick. Throws LogError naming the file. A log
 // named *.part may end in a cut-off event (ignored; complete = false).
+//
+// The log is untrusted input. Its framing is read here, not by liblcm: every event starts with
+// the sync word where the previous one ends, its channel length is in [1, 63] (LCM's channel
+// limit), its data length bounded and within the file; a closed log that ends inside an event is
+// "truncated at event N". The run-info record is checked before it is decoded (string lengths,
+// num_waypoints <= 10^7 and equal to the waypoints it holds) and after (tick_s, ro, waypoints
+// finite); every command's done_first/done_count/wp_index/num_joints against its num_waypoints,
+// at most num_waypoints completions in all; a second run-info record (two runs in one log) is
+// refused. Events are numbered from 0 in file order (EventLogWriter's event number); a
+// violation throws LogError naming the event and the field. Nothing is allocated by a number
+// from the file beyond what the file's size holds.
 LogContents read_log(const std::string &path);
 
 } // namespace pfr::run
