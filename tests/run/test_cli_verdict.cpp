@@ -403,4 +403,38 @@ TEST(RunVerdictCli, ANonEmptyDirectoryOfSomebodyElsesIsRefused) {
     EXPECT_TRUE(fs::exists(out + "/thesis.tex"));
 }
 
+// Issue 16 finding 9: options that were taken wrongly or ignored silently.
+// GIVEN --drop nan (which CLI::Range lets through: NaN compares false) and --sensor-seed -1
+// (which wrapped to 2^64 - 1), THEN each is bad input (exit 2) naming the option.
+TEST(RunCliOptions, NanDropAndNegativeSeedAreBadInput) {
+    TempDir tmp;
+    for (const auto &[opt, value] : std::vector<std::pair<std::string, std::string>>{
+             {"--drop", "nan"}, {"--dup", "nan"}, {"--sensor-seed", "-1"}}) {
+        const Result r =
+            pfr({"run", "linear-1", opt, value, "--no-report", "--out", tmp / "o"}, tmp);
+        EXPECT_EQ(r.status, 2) << opt << " " << value << ": " << r.err;
+        EXPECT_NE(r.err.find(opt), std::string::npos) << r.err;
+    }
+}
+
+// GIVEN options that do nothing with the rest of the command (--drop in SIL, --tv with STEP,
+// --interval with the position method), THEN the run goes on and says so on stderr, one warning
+// each; a command where each acts warns of none.
+TEST(RunCliOptions, OptionsThatDoNothingAreWarnedOf) {
+    TempDir tmp;
+    const Result r = pfr({"run", "linear-1", "--mode", "sil", "--drop", "0.1", "--tv", "0.002",
+                          "--interval", "0.01", "--no-report", "-q", "--out", tmp / "o"},
+                         tmp);
+    EXPECT_EQ(r.status, 0) << r.err;
+    for (const char *w : {"warning: --drop/--dup", "warning: --tv is", "warning: --interval is"}) {
+        EXPECT_NE(r.err.find(w), std::string::npos) << w << " in: " << r.err;
+    }
+    const Result ok =
+        pfr({"run", "linear-1", "--method", "velocity", "--excitation", "ramp", "--tv", "0.002",
+             "--interval", "0.01", "--no-report", "-q", "--out", tmp / "p"},
+            tmp);
+    EXPECT_EQ(ok.status, 0) << ok.err;
+    EXPECT_EQ(ok.err.find("warning:"), std::string::npos) << ok.err;
+}
+
 } // namespace

@@ -190,6 +190,9 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         } catch (const std::invalid_argument &e) {
             throw BadInput(e.what());
         }
+        for (const auto &w : pfr::run::ineffective_options(a->run, a->mode)) {
+            std::cerr << "pfr run: warning: " << w << "\n";
+        }
         if (a->mode != "sil") {
             a->run.log_mode = a->mode; // hil or pil: the plant node records it
         }

@@ -41,7 +41,45 @@ const CLI::Validator kFinite(
         return std::string();
     },
     "NUMBER");
+// An unsigned count or seed: "-1" would otherwise wrap to 2^64 - 1 (issue 16).
+const CLI::Validator kNotNegative(
+    [](std::string &v) {
+        const auto first = v.find_first_not_of(" \t");
+        return first != std::string::npos && v[first] == '-'
+                   ? std::string("must not be negative, not ") + v
+                   : std::string();
+    },
+    "UINT");
 } // namespace
+
+std::vector<std::string> ineffective_options(const RunArgs &a, const std::string &mode) {
+    std::vector<std::string> w;
+    if (mode == "sil") {
+        if (a.drop > 0 || a.dup > 0) {
+            w.push_back("--drop/--dup act on the LCM link: with --mode sil there is none");
+        }
+        if (a.realtime) {
+            w.push_back("--realtime paces the plant node: with --mode sil there is none");
+        }
+        if (!a.lcm_url.empty()) {
+            w.push_back("--lcm-url: with --mode sil nothing goes on a network");
+        }
+    }
+    const bool ramp = a.excitation == "ramp";
+    const bool velocity = a.method == "velocity";
+    if (!std::isnan(a.tv_s) && !ramp) {
+        w.push_back("--tv is the RAMP rise time: with --excitation step it does nothing");
+    }
+    if (!std::isnan(a.tv_frac) && (!ramp || !velocity)) {
+        w.push_back("--tv-frac sets TV from the velocity method's interval: it needs --method "
+                    "velocity --excitation ramp");
+    }
+    if (!std::isnan(a.interval_s) && !velocity) {
+        w.push_back("--interval is the velocity method's time per waypoint: with --method "
+                    "position it does nothing");
+    }
+    return w;
+}
 
 void add_robot_options(CLI::App *app, RunArgs &a) {
     app->add_option("--robot", a.robot,
@@ -138,6 +176,7 @@ void add_run_options(CLI::App *app, RunArgs &a) {
                     "tach noise, standard deviation in rad/s (0: none)")
         ->capture_default_str();
     app->add_option("--sensor-seed", a.sensor_seed, "seed of the sensor noise")
+        ->check(kNotNegative)
         ->capture_default_str();
     app->add_option("--out", a.out, "output directory")->capture_default_str();
     app->add_option("--lcm-url", a.lcm_url,
@@ -188,9 +227,13 @@ void add_hil_options(CLI::App *app, RunArgs &a) {
                     "declare the MCU lost after this many re-requests of one tick")
         ->capture_default_str();
     app->add_flag("--realtime", a.realtime, "pace ticks on the wall clock, count missed deadlines");
+    // kFinite first: "nan" passes CLI::Range (every comparison with NaN is false) and was taken as
+    // 0 (issue 16).
     app->add_option("--drop", a.drop, "test only: drop outgoing messages with this probability")
+        ->check(kFinite)
         ->check(CLI::Range(0.0, 0.5));
     app->add_option("--dup", a.dup, "test only: duplicate outgoing messages with this probability")
+        ->check(kFinite)
         ->check(CLI::Range(0.0, 0.5));
     app->add_option("--seed", a.seed, "seed of the drop/duplicate sequence");
     app->add_option("--log-mode", a.log_mode,

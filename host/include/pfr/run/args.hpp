@@ -112,6 +112,11 @@ std::vector<std::string> robot_sets(const RunArgs &a);
 // file/line/key or option for bad input.
 RunSpec make_spec(const RunArgs &a);
 HilOptions make_hil_options(const RunArgs &a);
+// Options given that do nothing in `mode` (sil, hil, pil) with the rest of `a` (e.g. --drop in
+// SIL, --tv with STEP excitation, --interval with the position method): one sentence each, for
+// a warning (issue 16: they were ignored silently).
+std::vector<std::string> ineffective_options(const RunArgs &a, const std::string &mode);
+
 // The arguments `pfr run --mode hil` gives the pfr-plant it starts: every run and HIL option of
 // `a` (add_run_options, add_hil_options: an option added there is forwarded here), a run id
 // (a fresh one unless set) and --progress.
