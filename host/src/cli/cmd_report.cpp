@@ -40,6 +40,11 @@ pfr::run::LogContents read_one(std::string &path) {
     if (log.trace.samples.empty()) {
         throw pfr::cli::BadInput(path + ": no ticks in the log (truncated?)");
     }
+    if (log.skipped_events > 0) { // a damaged log: say what the report leaves out
+        std::cerr << "pfr report: warning: " << log.skipped_events
+                  << " event(s) do not decode and were skipped (the first: " << log.first_skipped
+                  << ")\n";
+    }
     return log;
 }
 

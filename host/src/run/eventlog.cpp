@@ -116,13 +116,6 @@ int32_t be_i32(const uint8_t *p) {
     return static_cast<int32_t>(static_cast<uint32_t>(be_uint(p, 4)));
 }
 
-double be_double(const uint8_t *p) {
-    const uint64_t bits = be_uint(p, 8);
-    double d = 0;
-    std::memcpy(&d, &bits, sizeof d);
-    return d;
-}
-
 std::string hex32(uint32_t v) {
     char buf[16];
     std::snprintf(buf, sizeof buf, "0x%08X", v);
