@@ -14,7 +14,8 @@ endforeach()
 
 # --version: the project's version (and its git commit) on stdout, exit 0 (issue 12: provenance).
 set(PFR_VERSION_CHECK [=[out=$("$0" --version) && printf '%s\n' "$out" | grep -q "$1"]=])
-foreach(prog pfr pfr-mcu pfr-plant pfr-pil)
+foreach(prog pfr pfr-mcu pfr-plant pfr-pil pfr-bench-sil pfr-bench-lcm pfr-bench-merge pfr-bench-path
+             pfr-bench-plant pfr-bench-report)
   if(TARGET ${prog})
     add_test(NAME version.${prog}
              COMMAND sh -c "${PFR_VERSION_CHECK}" $<TARGET_FILE:${prog}> "${prog} ${PROJECT_VERSION}")

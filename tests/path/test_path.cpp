@@ -521,8 +521,14 @@ TEST(PathIo, CsvAndJson) {
     pp::write_json(p, json);
     const std::string j = json.str();
     EXPECT_NE(j.find("\"points\":75"), std::string::npos);
-    EXPECT_NE(j.find("\"max_step\":["), std::string::npos);
-    EXPECT_NE(j.find("\"waypoints\":[[0.05,0.0125,0.025]"), std::string::npos) << j.substr(0, 400);
+    // every key with a length carries its unit (issue 12): inches
+    EXPECT_NE(j.find("\"max_step_in\":["), std::string::npos);
+    EXPECT_NE(j.find("\"start_in\":["), std::string::npos);
+    EXPECT_NE(j.find("\"bbox_in\":{"), std::string::npos);
+    EXPECT_NE(j.find("\"finish_in\":["), std::string::npos);
+    EXPECT_EQ(j.find("\"max_step\":"), std::string::npos);
+    EXPECT_NE(j.find("\"waypoints_in\":[[0.05,0.0125,0.025]"), std::string::npos)
+        << j.substr(0, 400);
 
     const std::filesystem::path out = std::filesystem::path(testing::TempDir()) /
                                       ("pfr-io-" + std::to_string(::getpid()) + ".csv");

@@ -86,8 +86,8 @@ TEST(PathCli, JsonShape) {
     const std::string &j = r.out;
     const long points = json_int(j, "points");
     EXPECT_EQ(points, 229);
-    EXPECT_NE(j.find("\"max_step\":[0.05"), std::string::npos);
-    const auto wp = j.find("\"waypoints\":[[");
+    EXPECT_NE(j.find("\"max_step_in\":[0.05"), std::string::npos);
+    const auto wp = j.find("\"waypoints_in\":[[");
     ASSERT_NE(wp, std::string::npos);
     // points arrays of 3 inside waypoints: count the "],[" separators.
     const std::string tail = j.substr(wp);
@@ -119,7 +119,7 @@ TEST(PathCli, SummaryAndCsv) {
 TEST(PathCli, ScaleAndLimitOptions) {
     CliRun r = pfr("path circle --scale 0.5 --json");
     ASSERT_EQ(r.status, 0) << r.err;
-    EXPECT_NE(r.out.find("\"bbox\":{\"min\":[0,0,0],\"max\":[0.5,"), std::string::npos)
+    EXPECT_NE(r.out.find("\"bbox_in\":{\"min\":[0,0,0],\"max\":[0.5,"), std::string::npos)
         << r.out.substr(0, 300);
     r = pfr("path circle --scale 2 --limit --json");
     ASSERT_EQ(r.status, 0) << r.err;
@@ -201,7 +201,7 @@ TEST(PathCli, HostileConstantsExitTwoOrResolve) {
     std::ofstream(f) << chain;
     r = pfr("path '" + f.string() + "' --json");
     EXPECT_EQ(r.status, 0) << r.err.substr(0, 300);
-    EXPECT_NE(r.out.find("\"bbox\":{\"min\":[0,0,0],\"max\":[0.5,0.5,0]}"), std::string::npos)
+    EXPECT_NE(r.out.find("\"bbox_in\":{\"min\":[0,0,0],\"max\":[0.5,0.5,0]}"), std::string::npos)
         << r.out.substr(0, 300);
     fs::remove(f);
 }

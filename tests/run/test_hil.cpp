@@ -762,14 +762,17 @@ TEST(RunHilLcm, AnLcmLoggerRecordingIsAPfrLog) {
     ASSERT_NO_THROW(bus = pfr::run::read_log(tmp / "bus.lcmlog"));
     EXPECT_GT(own.ticks, 1000u);
     EXPECT_EQ(own.gap_ticks, 0u);
-    // UDP can drop a datagram on the way to the logger (here ~0.3 % of a run's under load):
-    // such ticks are counted, and every tick the recording has is the plant's, field for field.
+    // UDP can drop a datagram on the way to the logger (~0.3 % of a run's on a quiet machine, up
+    // to ~20 % seen with both cores busy building: lcm-logger's socket buffer overflows): such
+    // ticks are counted, and every tick the recording has is the plant's, field for field. The
+    // bound only keeps the comparison from being vacuous; the loss rate is the machine's, not
+    // pfr's.
     std::printf("recording: %llu of %llu ticks, %llu lost in transit to the logger\n",
                 static_cast<unsigned long long>(bus.trace.samples.size()),
                 static_cast<unsigned long long>(own.ticks),
                 static_cast<unsigned long long>(bus.gap_ticks));
     EXPECT_EQ(bus.trace.samples.size() + bus.gap_ticks, own.ticks);
-    EXPECT_LT(bus.gap_ticks, own.ticks / 20);
+    EXPECT_LT(bus.gap_ticks, own.ticks / 2);
     std::size_t j = 0;
     for (const auto &b : bus.trace.samples) {
         while (j < own.trace.samples.size() && own.trace.samples[j].tick < b.tick) {

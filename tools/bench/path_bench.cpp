@@ -1,5 +1,6 @@
 // pfr-bench-path: generated waypoints per second for a long parametric helix, as one JSON object.
 // SPDX-License-Identifier: MIT
+#include "pfr/common/version.hpp"
 #include "pfr/path/io.hpp"
 #include "pfr/path/path.hpp"
 
@@ -14,6 +15,9 @@
 // turns and a fine step. dt is chosen larger than the step allows, so every step goes through the
 // eqn 5.1 shrink as well as the midpoint check: this is the generator's full per-point cost.
 int main(int argc, char **argv) {
+    if (pfr::print_version_if_asked(argc, argv, "pfr-bench-path")) {
+        return 0;
+    }
     double turns = 1000;
     double max_step = 0.001;
     double dt = 0.01;

@@ -9,5 +9,5 @@ target_link_libraries(pfr-bench-lcm PRIVATE pfr_run)
 pfr_cxx_target(pfr-bench-lcm)
 
 add_executable(pfr-bench-merge bench_merge.cpp)
-target_link_libraries(pfr-bench-merge PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(pfr-bench-merge PRIVATE pfr_common nlohmann_json::nlohmann_json)
 pfr_cxx_target(pfr-bench-merge)

@@ -1,5 +1,6 @@
 // pfr-bench-lcm: raw LCM ping-pong rate between two processes (the floor for HIL lock-step).
 // SPDX-License-Identifier: MIT
+#include "pfr/common/version.hpp"
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +25,9 @@ struct Count {
 } // namespace
 
 int main(int argc, char **argv) {
+    if (pfr::print_version_if_asked(argc, argv, "pfr-bench-lcm")) {
+        return 0;
+    }
     if (argc >= 2 && std::strcmp(argv[1], "--pong") == 0) {
         lcm::LCM lc;
         Echo e{&lc};

@@ -3,6 +3,7 @@
 // tick rate from a HIL run's summary.json and its ratio to the raw LCM ping-pong rate, and from a
 // PIL run's the PIL tick rate and the Cortex-M3 cost of ctl_tick (QEMU instructions per tick).
 // SPDX-License-Identifier: MIT
+#include "pfr/common/version.hpp"
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -10,6 +11,9 @@
 #include <string>
 
 int main(int argc, char **argv) {
+    if (pfr::print_version_if_asked(argc, argv, "pfr-bench-merge")) {
+        return 0;
+    }
     nlohmann::json out = nlohmann::json::object();
     for (int i = 1; i < argc; i++) {
         std::string a = argv[i];

@@ -1,5 +1,6 @@
 // pfr-bench-sil: SIL speed (real-time factor of the circle, no log) and the cost of one ctl_tick.
 // SPDX-License-Identifier: MIT
+#include "pfr/common/version.hpp"
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -147,6 +148,9 @@ double ctl_tick_ns(int n) {
 } // namespace
 
 int main(int argc, char **argv) {
+    if (pfr::print_version_if_asked(argc, argv, "pfr-bench-sil")) {
+        return 0;
+    }
     // Defaults are what `make bench` runs; the options exist for profiling one part alone
     // (perf record / valgrind --tool=callgrind on SIL only, or on ctl_tick only).
     int sil_reps = 5;

@@ -9,5 +9,5 @@ target_compile_definitions(pfr_path PRIVATE PFR_PATHS_DIR="${PROJECT_SOURCE_DIR}
 pfr_cxx_target(pfr_path)
 
 add_executable(pfr-bench-path ${PROJECT_SOURCE_DIR}/tools/bench/path_bench.cpp)
-target_link_libraries(pfr-bench-path PRIVATE pfr_path)
+target_link_libraries(pfr-bench-path PRIVATE pfr_common pfr_path)
 pfr_cxx_target(pfr-bench-path)

@@ -84,9 +84,9 @@ void write_csv_file(const Path &path, const std::string &file) {
 void write_json(const Path &path, std::ostream &out, bool with_waypoints) {
     out << "{\"name\":" << json_string(path.name) << ",\"file\":" << json_string(path.file)
         << ",\"description\":" << json_string(path.description) << ",\"points\":" << path.points()
-        << ",\"start\":" << json_vec(path.start) << ",\"home\":" << json_vec(path.home)
-        << ",\"max_step\":" << json_vec(path.max_step_taken)
-        << ",\"bbox\":{\"min\":" << json_vec(path.bbox_min)
+        << ",\"start_in\":" << json_vec(path.start) << ",\"home_in\":" << json_vec(path.home)
+        << ",\"max_step_in\":" << json_vec(path.max_step_taken)
+        << ",\"bbox_in\":{\"min\":" << json_vec(path.bbox_min)
         << ",\"max\":" << json_vec(path.bbox_max) << "}"
         << ",\"scale\":" << format_number(path.scale) << ",\"limited\":" << path.limited
         << ",\"segments\":[";
@@ -94,12 +94,12 @@ void write_json(const Path &path, std::ostream &out, bool with_waypoints) {
         const SegmentResult &r = path.segments[i];
         out << (i ? "," : "") << "{\"index\":" << (i + 1) << ",\"kind\":\"" << kind_name(r.kind)
             << "\",\"label\":" << json_string(r.label) << ",\"points\":" << r.count
-            << ",\"max_step\":" << json_vec(r.max_step) << ",\"finish\":" << json_vec(r.finish)
-            << "}";
+            << ",\"max_step_in\":" << json_vec(r.max_step)
+            << ",\"finish_in\":" << json_vec(r.finish) << "}";
     }
     out << "]";
     if (with_waypoints) {
-        out << ",\"waypoints\":[";
+        out << ",\"waypoints_in\":[";
         for (std::size_t k = 0; k < path.waypoints.size(); ++k) {
             out << (k ? "," : "") << json_vec(path.waypoints[k]);
         }

@@ -8,7 +8,7 @@ target_link_libraries(pfr_plant PUBLIC Eigen3::Eigen pfr_common)
 pfr_cxx_target(pfr_plant)
 
 add_executable(pfr-bench-plant bench_plant.cpp)
-target_link_libraries(pfr-bench-plant PRIVATE pfr_plant)
+target_link_libraries(pfr-bench-plant PRIVATE pfr_common pfr_plant)
 pfr_cxx_target(pfr-bench-plant)
 
 # The step is the SIL's inner loop (budget: well under 10 us per tick, see pfr-bench-plant). With

@@ -1,5 +1,6 @@
 // pfr-bench-plant: cost of one 3-axis plant tick (RK4 step; step + sensor read), JSON on stdout.
 // SPDX-License-Identifier: MIT
+#include "pfr/common/version.hpp"
 #include "pfr/plant/cartesian.hpp"
 #include "pfr/plant/sensors.hpp"
 
@@ -56,6 +57,9 @@ double median(std::vector<double> v) {
 } // namespace
 
 int main(int argc, char **argv) {
+    if (pfr::print_version_if_asked(argc, argv, "pfr-bench-plant")) {
+        return 0;
+    }
     // Optional argument: ticks per batch (default 400000 = 20 s simulated); 5 batches each.
     const bool help =
         argc > 1 && (std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0);

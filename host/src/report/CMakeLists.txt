@@ -13,5 +13,5 @@ pfr_cxx_target(pfr_report)
 
 # `make bench`: {"report_s": ...} for every figure of a 505-point circle run (goal < 1 s).
 add_executable(pfr-bench-report bench_report.cpp)
-target_link_libraries(pfr-bench-report PRIVATE pfr_report)
+target_link_libraries(pfr-bench-report PRIVATE pfr_common pfr_report)
 pfr_cxx_target(pfr-bench-report)

@@ -1,5 +1,6 @@
 // pfr-bench-report: time render_all on a synthetic 505-point circle run (80 000 samples).
 // SPDX-License-Identifier: MIT
+#include "pfr/common/version.hpp"
 #include "pfr/report/render.hpp"
 #include "pfr/report/synthetic.hpp"
 
@@ -13,6 +14,9 @@
 // Usage: pfr-bench-report [OUT_DIR]   (default: a temporary directory, removed afterwards)
 // Prints {"report_s": <seconds>} on stdout: wall time of render_all (figures, PNG, CSV, HTML).
 int main(int argc, char **argv) {
+    if (pfr::print_version_if_asked(argc, argv, "pfr-bench-report")) {
+        return 0;
+    }
     namespace fs = std::filesystem;
     if (argc > 2 || (argc == 2 && argv[1][0] == '-')) {
         const bool help =
