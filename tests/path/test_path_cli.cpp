@@ -80,6 +80,16 @@ TEST(PathCli, ListShowsTheSevenThesisPaths) {
     }
 }
 
+// Issue 16 finding 9: `pfr path --list circle` and `--csv ''` were ignored silently: bad input.
+TEST(PathCli, ListWithANameAndAnEmptyCsvAreBadInput) {
+    CliRun r = pfr("path --list circle");
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_NE(r.err.find("--list"), std::string::npos) << r.err;
+    r = pfr("path circle --csv ''");
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_NE(r.err.find("--csv: give a file name"), std::string::npos) << r.err;
+}
+
 TEST(PathCli, JsonShape) {
     const CliRun r = pfr("path helix-1 --json");
     ASSERT_EQ(r.status, 0) << r.err;

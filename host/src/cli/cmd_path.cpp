@@ -160,11 +160,11 @@ static const bool registered = pfr::cli::add_command("path", [](CLI::App &app) {
         ->type_name("NAME|FILE");
     sub->add_flag("--list", opt->list, "List the shipped paths with a one-line description");
     sub->add_flag("--json", opt->json,
-                  "Print JSON (points, max_step [x,y,z] taken, bbox, segments, waypoints) "
-                  "instead of the summary");
-    sub->add_option("--csv", opt->csv,
-                    "Write the waypoints to this CSV file (segment,x,y,z; inches); written "
-                    "whole or not at all");
+                  "Print JSON (points, max_step_in [x,y,z] taken, bbox_in, segments, waypoints_in; "
+                  "inches) instead of the summary");
+    auto *csv = sub->add_option("--csv", opt->csv,
+                                "Write the waypoints to this CSV file (segment,x,y,z; inches); "
+                                "written whole or not at all");
     sub->add_option("--scale", opt->scale,
                     "CARSC: scale so the largest coordinate becomes SF (overrides the file)")
         ->check(CLI::PositiveNumber);
@@ -178,7 +178,15 @@ static const bool registered = pfr::cli::add_command("path", [](CLI::App &app) {
         ->check(CLI::PositiveNumber);
     pfr::run::add_robot_options(sub, *ra);
     sub->footer(kFooter);
-    return [opt, ra, sub]() -> int {
+    return [opt, ra, sub, csv]() -> int {
+        // Issue 16: these were ignored silently.
+        if (opt->list && !opt->target.empty()) {
+            throw pfr::cli::BadInput("--list lists the shipped paths: give it alone, not with " +
+                                     opt->target + " (pfr path " + opt->target + " shows one)");
+        }
+        if (csv->count() > 0 && opt->csv.empty()) {
+            throw pfr::cli::BadInput("--csv: give a file name, not an empty one");
+        }
         if (opt->list) {
             print_list(opt->json);
             return pfr::cli::kOk;
