@@ -190,9 +190,7 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
                 }
                 // The profile's model KM (PTOS: the robot file's servo.ptos_km) and its gains;
                 // the rest as the listing's program (--tick, --sample-divider, ...).
-                o.km = rb.model_km();
-                o.alpha = rb.servo.alpha;
-                o.omega = rb.servo.omega;
+                pfr::run::apply_servo_profile(rb, o);
                 apply_servo(*a, o);
                 pfr::run::validate(o);
                 r = pfr::run::run_step(axis, a->size, o, a->settle);
@@ -203,13 +201,8 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
                     pfr::run::RunArgs rt = ra, rpt = ra;
                     rt.servo = "thesis";
                     rpt.servo = "ptos";
-                    const auto rbt = pfr::run::load_robot(rt), rbp = pfr::run::load_robot(rpt);
-                    th.profile = pfr::run::ServoProfile::kThesis;
-                    th.km = rbt.model_km();
-                    pt.profile = pfr::run::ServoProfile::kPtos;
-                    pt.km = rbp.model_km();
-                    pt.alpha = rbp.servo.alpha;
-                    pt.omega = rbp.servo.omega;
+                    pfr::run::apply_servo_profile(pfr::run::load_robot(rt), th);
+                    pfr::run::apply_servo_profile(pfr::run::load_robot(rpt), pt);
                     try {
                         pfr::run::write_step_profiles_figure(axis, a->size, th, pt, a->figure);
                     } catch (const std::runtime_error &e) {

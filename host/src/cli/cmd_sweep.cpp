@@ -103,9 +103,10 @@ void add_common(CLI::App *sub, Common &c, const std::string &default_out, bool r
     }
     sub->add_option("--robot", c.robot, "robot: a shipped name or a robot TOML file")
         ->capture_default_str();
-    sub->add_option("--servo", c.servo,
-                    "every run's servo profile: thesis or ptos (default: the robot file's; `pfr sweep grid "
-                    "--set servo=thesis,ptos` sweeps it)")
+    sub->add_option(
+           "--servo", c.servo,
+           "every run's servo profile: thesis or ptos (default: the robot file's; `pfr sweep grid "
+           "--set servo=thesis,ptos` sweeps it)")
         ->check(CLI::IsMember({"thesis", "ptos"}));
     sub->add_option("--tolerance", c.tolerance_mil,
                     "each run's verdict: tolerance on the path error at advances, mil")
@@ -635,9 +636,8 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
             SweepGrid g;
             g.kind = "interval";
             g.base = {ia->path};
-            for (const auto &w : ia->c.robot_args()) {
-                g.base.push_back(w);
-            }
+            const auto ra_ia = ia->c.robot_args();
+            g.base.insert(g.base.end(), ra_ia.begin(), ra_ia.end());
             g.base.insert(g.base.end(), {"--method", "velocity"});
             if (!std::isnan(ia->tv_frac)) {
                 g.base.insert(g.base.end(), {"--tv-frac", pfr::run::num17(ia->tv_frac)});
@@ -654,9 +654,8 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
             SweepGrid g;
             g.kind = "valmin";
             g.base = {"?"};
-            for (const auto &w : va->c.robot_args()) {
-                g.base.push_back(w);
-            }
+            const auto ra_va = va->c.robot_args();
+            g.base.insert(g.base.end(), ra_va.begin(), ra_va.end());
             g.base.insert(g.base.end(), {"--method", "position", "--excitation", va->excitation});
             if (va->points != 0) {
                 g.base.insert(g.base.end(), {"--points", std::to_string(va->points)});
@@ -679,9 +678,8 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
                 throw BadInput(e.what());
             }
             std::vector<std::string> base = {ma->path};
-            for (const auto &w : ma->c.robot_args()) {
-                base.push_back(w);
-            }
+            const auto ra_ma = ma->c.robot_args();
+            base.insert(base.end(), ra_ma.begin(), ra_ma.end());
             base.insert(base.end(), {"--method", "velocity", "--excitation", ma->excitation});
             if (!std::isnan(ma->tv_frac)) {
                 base.insert(base.end(), {"--tv-frac", pfr::run::num17(ma->tv_frac)});
@@ -732,9 +730,8 @@ const bool registered = pfr::cli::add_command("sweep", [](CLI::App &app) {
             SweepGrid g;
             g.kind = "grid";
             g.base = {ga->path};
-            for (const auto &w : ga->c.robot_args()) {
-                g.base.push_back(w);
-            }
+            const auto ra_ga = ga->c.robot_args();
+            g.base.insert(g.base.end(), ra_ga.begin(), ra_ga.end());
             for (const auto &f : ga->fixed) {
                 const auto eq = f.find('=');
                 if (eq == std::string::npos || eq == 0 || eq + 1 == f.size()) {

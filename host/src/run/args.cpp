@@ -393,15 +393,19 @@ void apply_robot(const robot::Robot &rb, RunOptions &o) {
     o.k = sv.k;
     o.k1 = sv.k1;
     o.k2 = sv.k2;
-    o.km = rb.model_km();
     o.vsat = sv.vsat;
     o.pos_limit_rad = sv.pos_limit_rad;
     o.robot_kind = rb.mcu_kind();
     o.resync_always = sv.resync == "always";
-    o.profile = sv.profile == "ptos" ? ServoProfile::kPtos : ServoProfile::kThesis;
-    o.alpha = sv.alpha;
-    o.omega = sv.omega;
     o.km_schedule_pose = sv.km_schedule == "pose";
+    apply_servo_profile(rb, o);
+}
+
+void apply_servo_profile(const robot::Robot &rb, RunOptions &o) {
+    o.profile = rb.servo.profile == "ptos" ? ServoProfile::kPtos : ServoProfile::kThesis;
+    o.km = rb.model_km();
+    o.alpha = rb.servo.alpha;
+    o.omega = rb.servo.omega;
 }
 
 std::string num17(double v) {

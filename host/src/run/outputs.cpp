@@ -148,6 +148,18 @@ struct DriveMetrics {
     bool have_reversals = false;                // VSAT known
 };
 
+// Counts one more in `count` when v lies beyond +-band on the other side than the last v that did
+// (`last`: -1, 0 before any, +1); v inside the band changes nothing.
+void count_reversal(double v, double band, int &last, uint64_t &count) {
+    const int side = v > band ? 1 : (v < -band ? -1 : 0);
+    if (side != 0) {
+        if (last != 0 && side != last) {
+            count++;
+        }
+        last = side;
+    }
+}
+
 // Rectangle rule, left point: a sample's current holds from its tick to the next sample's (the
 // last's: to `ticks`), so with every tick sampled (a plant's log; a sweep's in-memory trace up to
 // its cap) each tick adds I(t_k)^2 R dt, dt = tick_s, over exactly [0, ticks * tick_s). A trace
@@ -178,20 +190,9 @@ DriveMetrics drive_metrics(const Trace &tr, uint64_t ticks, const std::optional<
             if (std::isnan(m.peak_current_a[j]) || mag > m.peak_current_a[j]) {
                 m.peak_current_a[j] = mag;
             }
-            const int sign = s.volt[j] > 0.0 ? 1 : (s.volt[j] < 0.0 ? -1 : 0);
-            if (sign != 0) {
-                if (last_sign[j] != 0 && sign != last_sign[j]) {
-                    m.sign_changes[j]++;
-                }
-                last_sign[j] = sign;
-            }
-            const int side = s.volt[j] > band[j] ? 1 : (s.volt[j] < -band[j] ? -1 : 0);
-            if (side != 0) {
-                if (last_side[j] != 0 && side != last_side[j]) {
-                    m.reversals[j]++;
-                }
-                last_side[j] = side;
-            }
+            // A sign change is a reversal through a band of 0 V.
+            count_reversal(s.volt[j], 0.0, last_sign[j], m.sign_changes[j]);
+            count_reversal(s.volt[j], band[j], last_side[j], m.reversals[j]);
         }
     }
     if (r_ohm) {

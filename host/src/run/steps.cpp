@@ -13,6 +13,7 @@
 
 #include "pfr/common/fixq.hpp"
 #include "pfr/plant/time_optimal.hpp"
+#include "pfr/report/figures.hpp"
 #include "pfr/report/plot.hpp"
 #include "pfr/report/render.hpp"
 #include "pfr/run/sil.hpp"
@@ -197,21 +198,22 @@ void write_step_profiles_figure(int axis, double size_in, const RunOptions &thes
         st.color = r.color;
         st.width = 3.0;
         ax.plot(std::move(x), std::move(v), st, std::string(r.name) + " servo, as run");
-        // Its curve: the velocity it commands at distance E from the target (the model's KM).
-        const double km = r.o->km[a], vsat = r.o->vsat[a];
+        // Its curve: the velocity it commands at distance E from the target (the model's KM),
+        // the report's law (ServoCurves) in motor units (ro = 1).
+        rp::ServoCurves sc;
+        sc.km = r.o->km;
+        sc.vsat = r.o->vsat;
+        sc.k1 = r.o->k1;
+        sc.k = r.o->k;
+        sc.ptos = r.o->profile == ServoProfile::kPtos;
+        sc.alpha = r.o->alpha;
+        sc.omega = r.o->omega;
+        sc.ro_in_per_rad = 1.0;
         std::vector<double> cx, cv;
         for (int i = 0; i <= 400; i++) {
-            const double e = std::fabs(d) * (1.0 - i / 400.0);
-            double f;
-            if (r.o->profile == ServoProfile::kPtos) {
-                const double al = r.o->alpha[a], om = r.o->omega[a], h = std::sqrt(al / 2.0);
-                const double am = km * vsat, yl = am / (om * om);
-                f = e <= yl ? om * h * e : std::sqrt(2.0 * al * am * e) - am * h / om;
-            } else {
-                f = std::sqrt(2.0 * km * vsat) * r.o->k1[a] * std::sqrt(e) / r.o->k[a];
-            }
-            cx.push_back(d - sg * e);
-            cv.push_back(sg * f);
+            const double e = d * (1.0 - i / 400.0); // signed like the step
+            cx.push_back(d - e);
+            cv.push_back(sc.tip_velocity(a, e));
         }
         rp::Style cs;
         cs.color = rp::lighten(r.color, 0.35);

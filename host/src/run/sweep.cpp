@@ -306,11 +306,7 @@ std::vector<std::string> SweepGrid::command_of(std::size_t index) const {
 RunOptions step_options(const std::string &program, const std::string &servo) {
     RunOptions o = program_options(program);
     if (servo == "ptos") {
-        robot::Robot rb = robot::load("cartesian", {"servo.profile=\"ptos\""});
-        o.profile = ServoProfile::kPtos;
-        o.km = rb.model_km();
-        o.alpha = rb.servo.alpha;
-        o.omega = rb.servo.omega;
+        apply_servo_profile(robot::load("cartesian", {"servo.profile=\"ptos\""}), o);
     } else if (servo != "thesis") {
         throw std::invalid_argument("servo \"" + servo + "\": want thesis or ptos");
     }

@@ -104,6 +104,10 @@ robot::Robot load_robot(const RunArgs &a, const pfr::path::Path &p);
 // The robot's servo data into run options: gains, KM, VSAT, position limit, timing (tick,
 // divider, VALMIN, TV), RO and the MCU's robot kind.
 void apply_robot(const robot::Robot &rb, RunOptions &o);
+// The robot's servo profile alone into `o`: profile, the profile's model KM (Robot::model_km),
+// PTOS's alpha and omega (apply_robot does this too; pfr step and Table 4.2's steps, which keep
+// their own timing, use it alone).
+void apply_servo_profile(const robot::Robot &rb, RunOptions &o);
 // The robot-file overrides `a`'s own options stand for ("arm.dynamics=lagrange", ...), then
 // a.sets.
 std::vector<std::string> robot_sets(const RunArgs &a);
