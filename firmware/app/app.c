@@ -116,7 +116,8 @@ void app_on_chunk(app_t *a, const pfr_waypoint_chunk_t *m, pfr_mcu_status_t *sta
     } else {
         int n = 0;
         while (n < m->num_points &&
-               ctl_push_waypoint_km(&a->ctl, m->points[n], m->has_km ? m->km[n] : NULL) == SEQ_OK) {
+               ctl_push_waypoint_timed(&a->ctl, m->points[n], m->has_km ? m->km[n] : NULL,
+                                       m->has_ticks ? (uint32_t)m->ticks[n] : 0u) == SEQ_OK) {
             n++;
         }
         if (n == m->num_points) {
@@ -297,7 +298,7 @@ void app_dispatch(app_t *a, hal_channel_t ch, const uint8_t *buf, uint32_t len, 
 }
 
 void app_run(app_t *a) {
-    /* The largest message is a waypoint chunk, 416 B (tests/link checks LINK_MAX_PAYLOAD is it). */
+    /* The largest message is a waypoint chunk, 481 B (tests/link checks LINK_MAX_PAYLOAD is it). */
     static uint8_t rx_buf[512];
     uint32_t last_status_us = hal_time_us();
     for (;;) {

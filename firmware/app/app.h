@@ -44,7 +44,7 @@ typedef struct {
     uint32_t tick_cycles_max;
     uint64_t tick_cycles_sum;
     uint64_t tick_cycles_n;
-    uint8_t tx_buf[512]; /* encoding buffer for replies (the largest message is 416 B) */
+    uint8_t tx_buf[512]; /* encoding buffer for replies (the largest message is 481 B) */
 } app_t;
 
 void app_init(app_t *a, uint32_t watchdog_us);

@@ -57,6 +57,9 @@ seq_status_t ctl_push_waypoint(ctl_t *c, const q16_t *wp) {
 seq_status_t ctl_push_waypoint_km(ctl_t *c, const q16_t *wp, const q16_t *km) {
     return seq_push_km(&c->seq, wp, km);
 }
+seq_status_t ctl_push_waypoint_timed(ctl_t *c, const q16_t *wp, const q16_t *km, uint32_t ticks) {
+    return seq_push_timed(&c->seq, wp, km, ticks);
+}
 void ctl_end_of_path(ctl_t *c) {
     seq_end_of_path(&c->seq);
 }

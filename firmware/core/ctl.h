@@ -54,6 +54,8 @@ ctl_status_t ctl_init(ctl_t *c, const ctl_config_t *cfg, const q16_t *initial);
 seq_status_t ctl_push_waypoint(ctl_t *c, const q16_t *wp);
 /* With a scheduled model KM per joint (see seq_push_km). */
 seq_status_t ctl_push_waypoint_km(ctl_t *c, const q16_t *wp, const q16_t *km);
+/* With a scheduled KM (or NULL) and the waypoint's own time in ticks (see seq_push_timed). */
+seq_status_t ctl_push_waypoint_timed(ctl_t *c, const q16_t *wp, const q16_t *km, uint32_t ticks);
 void ctl_end_of_path(ctl_t *c);
 uint32_t ctl_fifo_free(const ctl_t *c);
 void ctl_start(ctl_t *c);

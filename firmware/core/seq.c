@@ -61,6 +61,10 @@ seq_status_t seq_push(seq_t *s, const q16_t *wp) {
 }
 
 seq_status_t seq_push_km(seq_t *s, const q16_t *wp, const q16_t *km) {
+    return seq_push_timed(s, wp, km, 0u);
+}
+
+seq_status_t seq_push_timed(seq_t *s, const q16_t *wp, const q16_t *km, uint32_t ticks) {
     if ((s->state == SEQ_FAULT && !paused(s)) || s->state == SEQ_DONE || s->end_of_path) {
         return SEQ_ERR_STATE;
     }
@@ -68,6 +72,10 @@ seq_status_t seq_push_km(seq_t *s, const q16_t *wp, const q16_t *km) {
         /* The host broke flow control: the waypoint would be lost, so the run cannot go on. */
         fault_final(s, SEQ_FAULT_FIFO_OVERFLOW);
         return SEQ_ERR_FULL;
+    }
+    if (ticks > SEQ_MAX_WAYPOINT_TICKS) {
+        fault_final(s, SEQ_FAULT_WAYPOINT_RANGE);
+        return SEQ_ERR_RANGE;
     }
     for (uint32_t j = 0; j < s->num_joints; j++) {
         if (wp[j] > s->pos_limit || wp[j] < -s->pos_limit ||
@@ -86,6 +94,7 @@ seq_status_t seq_push_km(seq_t *s, const q16_t *wp, const q16_t *km) {
     } else {
         memset(s->fifo_km[tail], 0, sizeof(q16_t) * s->num_joints);
     }
+    s->fifo_ticks[tail] = ticks;
     s->count++;
     s->pushed++;
     return SEQ_OK;
@@ -159,7 +168,7 @@ static void ramp_tick(seq_ramp_t *r, q16_t target) {
 
 static bool active_done(const seq_t *s, const q16_t *abs_err) {
     if (s->method == (uint32_t)SEQ_METHOD_VELOCITY) {
-        return s->elapsed >= s->tstep_ticks;
+        return s->elapsed >= s->active_tstep;
     }
     for (uint32_t j = 0; j < s->num_joints; j++) {
         if (s->ramp[j].left != 0u || abs_err[j] >= s->valmin) {
@@ -191,6 +200,7 @@ static void take_next(seq_t *s, seq_events_t *ev) {
     while (s->count > 0u) {
         const q16_t *wp = s->fifo[s->head];
         const q16_t *km = s->fifo_km[s->head];
+        const uint32_t ticks = s->fifo_ticks[s->head];
         s->head = (s->head + 1u == SEQ_FIFO_LEN) ? 0u : s->head + 1u;
         s->count--;
         s->active = (s->active == SEQ_NONE) ? 0u : s->active + 1u;
@@ -198,7 +208,18 @@ static void take_next(seq_t *s, seq_events_t *ev) {
             note_done(ev, s->active);
             continue;
         }
-        const uint32_t n = (s->excitation == (uint32_t)SEQ_EXC_RAMP) ? s->tv_ticks : 1u;
+        uint32_t n = (s->excitation == (uint32_t)SEQ_EXC_RAMP) ? s->tv_ticks : 1u;
+        s->active_tstep = s->tstep_ticks;
+        if (ticks != 0u) {
+            /* A timed waypoint: its own time, and its RAMP scaled alike. tv < 2^31 and ticks <=
+             * 2^24, so the product is below 2^55; the quotient is clamped to the ramp's int32
+             * range. One division per waypoint, only for timed ones. */
+            s->active_tstep = ticks;
+            if (n > 1u) {
+                const uint64_t m = (uint64_t)s->tv_ticks * ticks / s->tstep_ticks;
+                n = m < 1u ? 1u : (m > 0x7FFFFFFFu ? 0x7FFFFFFFu : (uint32_t)m);
+            }
+        }
         for (uint32_t j = 0; j < s->num_joints; j++) {
             s->target[j] = wp[j];
             ramp_begin(&s->ramp[j], wp[j], n, s->tick_ns, s->feed_rate);

@@ -48,6 +48,8 @@ typedef struct {
     q16_t fifo[SEQ_FIFO_LEN][CTL_MAX_JOINTS];
     /* Model KM scheduled with each waypoint, per joint; 0 = keep the one in use. */
     q16_t fifo_km[SEQ_FIFO_LEN][CTL_MAX_JOINTS];
+    /* Each waypoint's own time in ticks (see seq_push_timed); 0 = the configured tstep. */
+    uint32_t fifo_ticks[SEQ_FIFO_LEN];
     uint32_t head, count;
     uint32_t pushed;  /* waypoints accepted so far: the index the next push gets */
     bool end_of_path; /* no more waypoints will come */
@@ -57,6 +59,7 @@ typedef struct {
     bool km_new;                     /* set when a waypoint with a KM became active */
     uint32_t active;                 /* index of the active waypoint; SEQ_NONE before the first */
     uint32_t elapsed;                /* ticks the active waypoint has been applied for */
+    uint32_t active_tstep;           /* velocity method: ticks the active waypoint lasts */
     bool waiting;                    /* the active waypoint completed; waiting for the next one */
     seq_ramp_t ramp[CTL_MAX_JOINTS];
     seq_state_t state;
@@ -70,6 +73,8 @@ typedef struct {
 } seq_t;
 
 #define SEQ_NONE UINT32_MAX
+/* Longest time a waypoint may ask for (seq_push_timed): 2^24 ticks, 839 s at 50 us. */
+#define SEQ_MAX_WAYPOINT_TICKS 0x1000000u
 
 /* Result of one sequencer step. */
 typedef struct {
@@ -86,6 +91,11 @@ seq_status_t seq_push(seq_t *s, const q16_t *wp);
 /* The same with a model KM per joint for the servo to use from this waypoint on (NULL, or 0 for a
  * joint: keep the KM in use). A KM outside [0, 1000] is a WAYPOINT_RANGE fault. */
 seq_status_t seq_push_km(seq_t *s, const q16_t *wp, const q16_t *km);
+/* The same with the waypoint's own time: `ticks` replaces tstep for it (the velocity method's
+ * time per waypoint) and scales its RAMP to tv * ticks / tstep ticks (at least 1), so a host can
+ * slow a path down before a corner without new waypoints. 0: the configured tstep and tv. Above
+ * SEQ_MAX_WAYPOINT_TICKS it is a WAYPOINT_RANGE fault. */
+seq_status_t seq_push_timed(seq_t *s, const q16_t *wp, const q16_t *km, uint32_t ticks);
 void seq_end_of_path(seq_t *s);
 uint32_t seq_free(const seq_t *s);
 void seq_start(seq_t *s);

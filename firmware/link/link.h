@@ -14,11 +14,11 @@ extern "C" {
 #endif
 
 /* Largest payload (one lcm-gen C encoding, its 8-byte fingerprint included) a frame carries.
- * Unit bytes; default 416 = pfr_waypoint_chunk_t, the largest message to or from the MCU
- * (8 fingerprint + 8 + 3*4 + 3*1 + 16*3*4 + 1 + 16*3*4; tests/link checks every MCU message
- * fits); range 1..65000. Each byte of it costs one byte of decoder RAM. */
+ * Unit bytes; default 481 = pfr_waypoint_chunk_t, the largest message to or from the MCU
+ * (8 fingerprint + 8 + 3*4 + 3*1 + 16*3*4 + 1 + 16*3*4 + 1 + 16*4; tests/link checks every MCU
+ * message fits); range 1..65000. Each byte of it costs one byte of decoder RAM. */
 #ifndef LINK_MAX_PAYLOAD
-#define LINK_MAX_PAYLOAD 416u
+#define LINK_MAX_PAYLOAD 481u
 #endif
 
 /* Bytes a frame adds around its payload before COBS: the channel id and the CRC-32C. */

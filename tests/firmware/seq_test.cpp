@@ -803,6 +803,94 @@ TEST(FwSeqKm, FifoWrapAroundKeepsEachKmWithItsWaypoint) {
     EXPECT_EQ(q.s.state, SEQ_DONE);
 }
 
+// ---- Timed waypoints (seq_push_timed: each waypoint's own time, issue 14's corners) ----
+
+TEST(FwSeqTimed, EachWaypointLastsItsOwnTicksAndZeroMeansTstep) {
+    // GIVEN the velocity method, STEP, TSTEP = 7, and waypoints with times 3, 0 (the default),
+    //       12, 1 and 7 ticks (1 tick: the shortest; a time equal to TSTEP)
+    const uint32_t tstep = 7u;
+    Seq q(make_cfg(SEQ_METHOD_VELOCITY, SEQ_EXC_STEP, 150u, tstep));
+    const std::vector<uint32_t> ticks{3u, 0u, 12u, 1u, 7u};
+    std::vector<Wp> wps;
+    for (size_t i = 0; i < ticks.size(); i++) {
+        wps.push_back(Wp{fx(0.1 * static_cast<double>(i + 1)), 0, fx(-0.02)});
+        ASSERT_EQ(seq_push_timed(&q.s, wps.back().data(), nullptr, ticks[i]), SEQ_OK);
+    }
+    seq_end_of_path(&q.s);
+    seq_start(&q.s);
+    // WHEN it runs
+    std::vector<uint32_t> done_at;
+    for (uint32_t t = 0; t < 200 && q.s.state != SEQ_DONE; t++) {
+        q.step_far();
+        for (uint32_t k = 0; k < q.ev.done_count; k++) {
+            EXPECT_EQ(q.ev.done_first + k, done_at.size());
+            done_at.push_back(t);
+        }
+    }
+    // THEN waypoint i is done its own time after the one before (0: TSTEP), in order
+    ASSERT_EQ(done_at.size(), ticks.size());
+    uint32_t expect = 0u;
+    for (size_t i = 0; i < ticks.size(); i++) {
+        expect += ticks[i] == 0u ? tstep : ticks[i];
+        EXPECT_EQ(done_at[i], expect) << "waypoint " << i;
+    }
+    EXPECT_EQ(q.ref, wps.back());
+}
+
+TEST(FwSeqTimed, ATimedRampIsScaledLikeItsTime) {
+    // GIVEN the velocity method, RAMP with TV = 150 and TSTEP = 160 (the thesis' circle), and
+    //       waypoints timed 320 (twice TSTEP: the ramp takes 300), 80 (75), 161 (150 * 161 / 160
+    //       = 150.9: 150, rounded down), 0 (the configured 150)
+    Seq q(make_cfg(SEQ_METHOD_VELOCITY, SEQ_EXC_RAMP, 150u, 160u));
+    const Wp w0{fx(1.0), fx(-2.0), 3}, w1{fx(1.5), fx(-2.5), -300}, w2{0, 0, 0}, w3{fx(0.25), 1, 2};
+    ASSERT_EQ(seq_push_timed(&q.s, w0.data(), nullptr, 320u), SEQ_OK);
+    ASSERT_EQ(seq_push_timed(&q.s, w1.data(), nullptr, 80u), SEQ_OK);
+    ASSERT_EQ(seq_push_timed(&q.s, w2.data(), nullptr, 161u), SEQ_OK);
+    ASSERT_EQ(seq_push_timed(&q.s, w3.data(), nullptr, 0u), SEQ_OK);
+    seq_end_of_path(&q.s);
+    seq_start(&q.s);
+    // THEN each ramp is linear within one LSB, lands exactly at its scaled length, and holds
+    //      there until the waypoint's time is up
+    const struct {
+        Wp from, to;
+        uint32_t ramp, time;
+    } leg[] = {
+        {Wp{}, w0, 300u, 320u}, {w0, w1, 75u, 80u}, {w1, w2, 150u, 161u}, {w2, w3, 150u, 160u}};
+    uint32_t prev = SEQ_NONE;
+    for (uint32_t i = 0; i < 4u; i++) {
+        check_ramp(q, leg[i].from, leg[i].to, leg[i].ramp, prev);
+        for (uint32_t k = leg[i].ramp; k < leg[i].time; k++) {
+            q.step_far();
+            ASSERT_EQ(q.ref, leg[i].to) << "leg " << i << " tick " << k;
+            ASSERT_EQ(q.ev.done_count, 0u) << "leg " << i << " tick " << k;
+        }
+        prev = i;
+    }
+    q.step_far();
+    EXPECT_EQ(q.ev.done_count, 1u);
+    EXPECT_EQ(q.ev.done_first, 3u);
+    EXPECT_EQ(q.s.state, SEQ_DONE);
+}
+
+TEST(FwSeqTimed, ATimeAboveTheLimitIsARangeFault) {
+    // GIVEN a running sequencer
+    Seq q(make_cfg(SEQ_METHOD_VELOCITY, SEQ_EXC_RAMP));
+    const Wp w{fx(0.5), 0, 0};
+    // WHEN a waypoint asks for exactly 2^24 ticks THEN it is accepted
+    ASSERT_EQ(seq_push_timed(&q.s, w.data(), nullptr, SEQ_MAX_WAYPOINT_TICKS), SEQ_OK);
+    // WHEN one asks for 2^24 + 1 (or a negative int32 off the wire, cast) THEN a range fault
+    EXPECT_EQ(seq_push_timed(&q.s, w.data(), nullptr, SEQ_MAX_WAYPOINT_TICKS + 1u), SEQ_ERR_RANGE);
+    EXPECT_EQ(q.s.state, SEQ_FAULT);
+    EXPECT_EQ(q.s.fault, SEQ_FAULT_WAYPOINT_RANGE);
+    Seq r(make_cfg(SEQ_METHOD_VELOCITY, SEQ_EXC_RAMP));
+    EXPECT_EQ(seq_push_timed(&r.s, w.data(), nullptr, static_cast<uint32_t>(int32_t{-1})),
+              SEQ_ERR_RANGE);
+    EXPECT_EQ(r.s.fault, SEQ_FAULT_WAYPOINT_RANGE);
+    // and the refused waypoints were not queued
+    EXPECT_EQ(q.s.count, 1u);
+    EXPECT_EQ(r.s.count, 0u);
+}
+
 // ---- Controller (ctl_init validation, faults, IDLE) ----
 
 ctl_t g_ctl; // ~1 KiB; static so the tests do not depend on stack size

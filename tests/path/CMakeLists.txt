@@ -1,7 +1,7 @@
 # Path generator tests: Table 7.1 goldens, properties of shipped and seeded random paths,
 # CARSC/CARLI, the bad-input corpus (bad/*.toml + .expected) through the library and the CLI.
 # SPDX-License-Identifier: MIT
-pfr_gtest(test_path SOURCES test_path.cpp test_path_bad.cpp test_path_hostile.cpp check.cpp
+pfr_gtest(test_path SOURCES test_path.cpp test_path_bad.cpp test_path_hostile.cpp test_retime.cpp check.cpp
           LIBS pfr_path muparser::muparser)
 target_compile_definitions(test_path PRIVATE PFR_TEST_BAD_DIR="${CMAKE_CURRENT_SOURCE_DIR}/bad"
                                              PFR_TEST_PATHS_DIR="${PROJECT_SOURCE_DIR}/paths")

@@ -659,6 +659,16 @@ std::map<std::string, nlohmann::json> run_three_modes(const TempDir &tmp, const 
     return out;
 }
 
+// HIL and PIL gave SIL's ticks and command hash.
+void expect_same_as_sil(std::map<std::string, nlohmann::json> &s) {
+    for (const char *mode : {"hil", "pil"}) {
+        EXPECT_EQ(s[mode].value("command_hash", std::string(mode)),
+                  s["sil"].value("command_hash", std::string("sil?")))
+            << mode;
+        EXPECT_EQ(s[mode].value("ticks", 0ull), s["sil"].value("ticks", 1ull)) << mode;
+    }
+}
+
 // What every PIL summary must say of the board over a clean line: the run completed, both
 // ends' link decoders saw no bad frame and the board lost no byte, and ctl_tick was timed on
 // every tick: its mean within one control tick at 50 MHz (50 us is 2500 cycles, and a Cortex-M3
@@ -706,12 +716,7 @@ TEST(PilRun, CircleSilHilPilSameHash) {
     if (HasFailure()) {
         return;
     }
-    for (const char *mode : {"hil", "pil"}) {
-        EXPECT_EQ(s[mode].value("command_hash", std::string(mode)),
-                  s["sil"].value("command_hash", std::string("sil?")))
-            << mode;
-        EXPECT_EQ(s[mode].value("ticks", 0ull), s["sil"].value("ticks", 1ull)) << mode;
-    }
+    expect_same_as_sil(s);
     // The cartesian circle's costliest tick fits in one 50 us tick at 50 MHz (measured 1493).
     expect_clean_pil_summary(s["pil"], 2500.0);
 }
@@ -731,15 +736,42 @@ TEST(PilRun, ArticulatedSilHilPilSameHash) {
     }
     EXPECT_EQ(s["sil"].value("robot", std::string()), "articulated");
     EXPECT_EQ(s["sil"].value("points", 0), 15);
-    for (const char *mode : {"hil", "pil"}) {
-        EXPECT_EQ(s[mode].value("command_hash", std::string(mode)),
-                  s["sil"].value("command_hash", std::string("sil?")))
-            << mode;
-        EXPECT_EQ(s[mode].value("ticks", 0ull), s["sil"].value("ticks", 1ull)) << mode;
-    }
+    expect_same_as_sil(s);
     // Over budget, measured 2926: at a waypoint switch the pose-scheduled KM of each joint is
     // converted in the tick (servo_set_km); a regression bound until issue 15 cuts it.
     expect_clean_pil_summary(s["pil"], 3200.0);
+}
+
+// GIVEN a right-angle corner (0.2 in along x, then along y; velocity method, RAMP over the
+// interval, PTOS) slowed down with --max-dv 0.2: every waypoint carries its own time in ticks
+// WHEN run in sil, hil and pil THEN the same ticks and command hash: the board's sequencer takes
+// each waypoint's time (and its scaled RAMP) as the SIL firmware does, and the run is longer than
+// the fixed interval's (so the times were used).
+TEST(PilRun, CornerSlowDownSilHilPilSameHash) {
+    ASSERT_TRUE(have_board());
+    TempDir tmp;
+    const std::string path = tmp / "corner.toml";
+    std::ofstream(path) << "max_step = 0.01\n[[segment]]\nkind = \"line\"\nto = [0.2, 0, 0]\n"
+                           "[[segment]]\nkind = \"line\"\nto = [0.2, 0.2, 0]\n";
+    const std::vector<std::string> opts = {"--method",  "velocity", "--excitation", "ramp",
+                                           "--tv-frac", "1",        "--servo",      "ptos"};
+    std::vector<std::string> slow = opts;
+    slow.insert(slow.end(), {"--max-dv", "0.2"});
+    auto s = run_three_modes(tmp, path, slow);
+    if (HasFailure()) {
+        return;
+    }
+    expect_same_as_sil(s);
+    Child fixed(kPfr, [&] {
+        std::vector<std::string> a = {"run", path, "--out", tmp / "fixed", "--no-report", "-q"};
+        a.insert(a.end(), opts.begin(), opts.end());
+        return a;
+    }());
+    ASSERT_EQ(fixed.wait(), 0);
+    const auto f = read_json(tmp / "fixed/summary.json");
+    EXPECT_EQ(f.value("points", 0), s["sil"].value("points", 1));
+    EXPECT_GT(s["sil"].value("completion_time_s", 0.0), f.value("completion_time_s", 1e9));
+    expect_clean_pil_summary(s["pil"], 2500.0);
 }
 
 } // namespace

@@ -314,7 +314,12 @@ INSTANTIATE_TEST_SUITE_P(
              {"--servo", "ptos", "--method", "velocity", "--excitation", "ramp", "--tv-frac", "1"}},
         Case{"artic_linear1_position_step_ptos",
              "linear-1",
-             {"--robot", "articulated", "--sph-limit", "--servo", "ptos"}}),
+             {"--robot", "articulated", "--sph-limit", "--servo", "ptos"}},
+        // Each waypoint's own time in the chunks (--max-dv: corner slow-down, issue 14).
+        Case{"linear1_velocity_ramp_ptos_max_dv",
+             "linear-1",
+             {"--servo", "ptos", "--method", "velocity", "--excitation", "ramp", "--tv-frac", "1",
+              "--interval", "0.01", "--max-dv", "2"}}),
     [](const ::testing::TestParamInfo<Case> &i) { return i.param.name; });
 
 // ---------------------------------------------------------------------------------------------

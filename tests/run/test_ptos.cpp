@@ -153,3 +153,47 @@ TEST(RunPtos, CircleVelocityMethodPathErrorDriveAndCopperLoss) {
                 at(t, "drive_reversals_per_s", 0), at(t, "drive_reversals_per_s", 1),
                 at(t, "drive_reversals_per_s", 2), t.value("command_hash", std::string()).c_str());
 }
+
+// GIVEN the same circle with PTOS, and --max-dv 0.2 in/s: each waypoint's own time, slowing the
+//       home lines' right-angle corners (a 1.25 in/s step on X without it) and the start and end
+// WHEN it runs
+// THEN the tip stays within 0.1 mil of the path everywhere (issue 14's goal; without the
+//      slow-down the corners give several tenths, above 0.3 on this plant), within 0.1 mil at
+//      every advance, every waypoint once in order, and the circle takes at most 20 % longer
+TEST(RunPtos, CornerSlowDownKeepsTheCircleWithinATenthOfAMil) {
+    RunArgs a = circle_velocity("ptos");
+    const auto plain = summary_of(a);
+    a.max_dv = 0.2;
+    const auto slow = summary_of(a);
+    ASSERT_EQ(slow.value("outcome", std::string()), "done");
+    ASSERT_TRUE(slow.value("every_waypoint_once_in_order", false));
+    EXPECT_EQ(slow.value("points", 0), plain.value("points", 0)) << "the path is unchanged";
+    EXPECT_GT(plain.at("peak_path_distance_mil").get<double>(), 0.3);
+    EXPECT_LE(slow.at("peak_path_distance_mil").get<double>(), 0.1);
+    for (size_t i = 0; i < 3; i++) {
+        EXPECT_LE(at(slow, "peak_path_error_mil", i), 0.1) << "axis " << i;
+    }
+    const double t0 = plain.at("completion_time_s").get<double>();
+    const double t1 = slow.at("completion_time_s").get<double>();
+    EXPECT_GT(t1, t0);
+    EXPECT_LE(t1, 1.2 * t0);
+    std::printf("[ corners  ] --max-dv 0.2: distance peak %.3f mil (without %.3f), advances %.3f "
+                "%.3f %.3f mil, %.3f s (without %.3f s)\n",
+                slow.at("peak_path_distance_mil").get<double>(),
+                plain.at("peak_path_distance_mil").get<double>(),
+                at(slow, "peak_path_error_mil", 0), at(slow, "peak_path_error_mil", 1),
+                at(slow, "peak_path_error_mil", 2), t1, t0);
+}
+
+// --max-dv is the velocity method's, and a number in range.
+TEST(RunPtos, MaxDvOutsideTheVelocityMethodOrRangeIsBadInput) {
+    RunArgs a;
+    a.path = "linear-1";
+    a.max_dv = 0.2;
+    EXPECT_THROW(make_spec(a), std::invalid_argument) << "position method";
+    a = circle_velocity("ptos");
+    for (double bad : {-0.1, 1001.0, static_cast<double>(NAN)}) {
+        a.max_dv = bad;
+        EXPECT_THROW(make_spec(a), std::invalid_argument) << bad;
+    }
+}

@@ -1,6 +1,6 @@
 # Path generator library (pfr_path) and its benchmark (pfr-bench-path).
 # SPDX-License-Identifier: MIT
-add_library(pfr_path STATIC expr.cpp generate.cpp io.cpp shipped.cpp spec_toml.cpp)
+add_library(pfr_path STATIC expr.cpp generate.cpp io.cpp retime.cpp shipped.cpp spec_toml.cpp)
 target_include_directories(pfr_path PUBLIC ${PROJECT_SOURCE_DIR}/host/include)
 target_link_libraries(pfr_path PUBLIC Eigen3::Eigen PRIVATE muparser::muparser
                       tomlplusplus::tomlplusplus pfr_io)

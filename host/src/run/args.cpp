@@ -149,6 +149,14 @@ void add_run_options(CLI::App *app, RunArgs &a) {
                     "--interval (the thesis' Figures 4.2, 4.3: 0.5, 0.66); instead of --tv")
         ->check(CLI::Range(0.001, 1.0))
         ->excludes(tv);
+    app->add_option("--max-dv", a.max_dv,
+                    "velocity method: slow down before corners and from and to rest, so that no "
+                    "tip axis' reference velocity steps by more than this from one waypoint to "
+                    "the next, in/s (each waypoint gets its own time, at least --interval; the "
+                    "path is unchanged; 0: off, the thesis' fixed interval). A step of dv costs "
+                    "about dv / omega of error with --servo ptos: 0.1 in/s ~ 0.05 mil")
+        ->check(kFinite)
+        ->capture_default_str();
     app->add_option("--valmin", a.valmin_rad,
                     "VALMIN, motor radians (default: the robot's, the thesis' 0.001)")
         ->check(kFinite);
@@ -468,6 +476,7 @@ RunSpec make_spec(const RunArgs &a) {
     o.settle_s = a.settle_s;
     o.max_time_s = a.max_time_s;
     o.adapt_km = a.adapt_km;
+    o.max_dv_in_s = a.max_dv;
     o.start_in = {p.start[0], p.start[1], p.start[2]};
     validate(o);
     spec.sensors.encoder_counts_per_rev = a.encoder_counts;
@@ -535,10 +544,15 @@ std::vector<std::string> plant_node_argv(const RunArgs &a) {
                                   "--progress"};
     // Values left to the robot file stay unset, so the plant reads the same robot.
     const std::pair<const char *, double> opt_num[] = {
-        {"--interval", a.interval_s}, {"--tv", a.tv_s},
-        {"--tv-frac", a.tv_frac},     {"--valmin", a.valmin_rad},
-        {"--tick", a.tick_s},         {"--keep-out", a.keep_out},
-        {"--car-scale", a.car_scale}, {"--sph-scale", a.sph_scale},
+        {"--interval", a.interval_s},
+        {"--tv", a.tv_s},
+        {"--tv-frac", a.tv_frac},
+        {"--valmin", a.valmin_rad},
+        {"--max-dv", a.max_dv == 0.0 ? NAN : a.max_dv},
+        {"--tick", a.tick_s},
+        {"--keep-out", a.keep_out},
+        {"--car-scale", a.car_scale},
+        {"--sph-scale", a.sph_scale},
         {"--usp-scale", a.usp_scale}};
     for (const auto &[name, value] : opt_num) {
         if (!std::isnan(value)) {
@@ -614,6 +628,7 @@ std::string options_json(const RunArgs &a, const RunSpec &spec) {
         {"plant_substeps", o.plant_substeps},
         {"settle_s", o.settle_s},
         {"max_time_s", o.max_time_s},
+        {"max_dv_in_s", o.max_dv_in_s},
         {"adapt_km", o.adapt_km},
         {"robot_name", spec.robot ? spec.robot->name : std::string("cartesian")},
         {"robot_file", spec.robot ? spec.robot->file : std::string()},

@@ -56,6 +56,11 @@ void validate(const RunOptions &o) {
     require(std::isfinite(o.max_time_s) && o.max_time_s >= 0.0 && o.max_time_s <= 1e5,
             "--max-time: must be 0..100000 s (0: from the path length)");
     require(o.trace_cap >= 1000, "trace cap: must be >= 1000");
+    require(std::isfinite(o.max_dv_in_s) && o.max_dv_in_s >= 0.0 && o.max_dv_in_s <= 1000.0,
+            "--max-dv: must be 0..1000 in/s (0: off)");
+    require(o.max_dv_in_s == 0.0 || o.method == Method::kVelocity,
+            "--max-dv: the velocity method's (it sets each waypoint's time); the position method "
+            "takes no time per waypoint");
     for (double s : o.start_in) {
         require(std::isfinite(s) && std::fabs(s / o.ro) < 100.0, "start: outside the workspace");
     }

@@ -14,6 +14,7 @@
 #endif
 
 #include "pfr/common/fixq.hpp"
+#include "pfr/path/retime.hpp"
 #include "pfr/plant_truth_t.hpp"
 #include "pfr_channels.h"
 
@@ -213,16 +214,54 @@ std::vector<JointPoint> scheduled_km(const RunSpec &spec, const plant::Arm &arm,
     return km;
 }
 
+std::vector<int32_t> scheduled_ticks(const RunSpec &spec, const kinematics::JointPath &jp) {
+    std::vector<int32_t> ticks;
+    const auto &o = spec.options;
+    if (o.max_dv_in_s <= 0.0) {
+        return ticks;
+    }
+    const auto pt = [](const kinematics::Vec3 &v) { return pfr::path::Point3{v[0], v[1], v[2]}; };
+    std::vector<pfr::path::Point3> tip;
+    tip.reserve(jp.tip.size());
+    for (const auto &v : jp.tip) {
+        tip.push_back(pt(v));
+    }
+    const std::vector<double> t =
+        pfr::path::corner_times(pt(jp.start_tip), tip, o.interval_s, o.max_dv_in_s);
+    const int64_t tstep = std::llround(o.interval_s / o.tick_s); // make_mcu_config's
+    ticks.reserve(t.size());
+    for (double s : t) {
+        // Up to whole ticks (never faster than planned); the nominal interval stays exact.
+        const double n = s / o.tick_s;
+        int64_t k = static_cast<int64_t>(std::ceil(n - 1e-6));
+        k = std::max(k, tstep);
+        if (k > static_cast<int64_t>(SEQ_MAX_WAYPOINT_TICKS)) {
+            throw std::invalid_argument("--max-dv: a waypoint would take more than 2^24 ticks (" +
+                                        std::to_string(s) + " s); raise --max-dv");
+        }
+        ticks.push_back(static_cast<int32_t>(k));
+    }
+    return ticks;
+}
+
 Session::Session(const RunSpec &spec, double retransmit_s)
     : spec_(spec), kin_(make_kinematics(spec)), arm_(make_arm(spec)), joints_(convert_path(spec)),
-      rng_(spec.sensor_seed), streamer_(to_q16(joints_.q), spec.run_id, 3, SEQ_FIFO_LEN,
-                                        retransmit_s, scheduled_km(spec, *arm_, joints_)) {
+      rng_(spec.sensor_seed),
+      streamer_(to_q16(joints_.q), spec.run_id, 3, SEQ_FIFO_LEN, retransmit_s,
+                scheduled_km(spec, *arm_, joints_), scheduled_ticks(spec, joints_)) {
     validate(spec_.options);
     const auto &o = spec_.options;
     state_.theta = joints_.start_q;
     sensors_ = plant::read(state_, spec_.sensors, rng_);
     max_ticks_ =
         static_cast<uint64_t>(std::ceil(auto_max_time_s(o, spec_.waypoints_in.size()) / o.tick_s));
+    if (o.max_time_s <= 0.0) {
+        // Waypoints slowed down for corners (--max-dv) take longer than the interval.
+        const int64_t tstep = std::llround(o.interval_s / o.tick_s);
+        for (int32_t k : streamer_.ticks()) {
+            max_ticks_ += static_cast<uint64_t>(std::max<int64_t>(0, k - tstep));
+        }
+    }
     settle_ticks_ = static_cast<uint64_t>(std::llround(o.settle_s / o.tick_s));
     trace_.name = spec_.name;
     trace_.tick_s = o.tick_s;

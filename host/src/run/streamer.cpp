@@ -8,11 +8,15 @@
 namespace pfr::run {
 
 Streamer::Streamer(std::vector<JointPoint> points, int32_t run_id, int num_joints, int fifo_len,
-                   double retransmit_s, std::vector<JointPoint> km)
-    : points_(std::move(points)), km_(std::move(km)), run_id_(run_id), num_joints_(num_joints),
-      fifo_len_(fifo_len), retransmit_s_(retransmit_s), fifo_free_(fifo_len) {
+                   double retransmit_s, std::vector<JointPoint> km, std::vector<int32_t> ticks)
+    : points_(std::move(points)), km_(std::move(km)), ticks_(std::move(ticks)), run_id_(run_id),
+      num_joints_(num_joints), fifo_len_(fifo_len), retransmit_s_(retransmit_s),
+      fifo_free_(fifo_len) {
     if (!km_.empty() && km_.size() != points_.size()) {
         throw std::invalid_argument("Streamer: one KM per waypoint, or none");
+    }
+    if (!ticks_.empty() && ticks_.size() != points_.size()) {
+        throw std::invalid_argument("Streamer: one time per waypoint, or none");
     }
 }
 
@@ -61,8 +65,10 @@ std::vector<pfr::waypoint_chunk_t> Streamer::poll(double now_s) {
         c.num_points = static_cast<int8_t>(n);
         c.num_joints = static_cast<int8_t>(num_joints_);
         c.has_km = km_.empty() ? 0 : 1;
+        c.has_ticks = ticks_.empty() ? 0 : 1;
         for (int i = 0; i < n; i++) {
             const size_t p = next_point_ + static_cast<size_t>(i);
+            c.ticks[i] = ticks_.empty() ? 0 : ticks_[p];
             for (int j = 0; j < num_joints_; j++) {
                 c.points[i][j] = points_[p][static_cast<size_t>(j)];
                 c.km[i][j] = km_.empty() ? 0 : km_[p][static_cast<size_t>(j)];

@@ -41,6 +41,7 @@ struct RunArgs {
     // Servo timing: NaN / 0 = the robot file's value.
     double tv_s = NAN;
     double tv_frac = NAN; // --tv-frac: TV = this x --interval (velocity method); excludes --tv
+    double max_dv = 0.0;  // --max-dv: velocity method, corner slow-down, in/s (0: off)
     double valmin_rad = NAN;
     double tick_s = NAN;
     int sample_divider = 0;

@@ -50,7 +50,11 @@ struct RunOptions {
     Vec3 start_in{0.0, 0.0, 0.0};   // tip position at the start (the robot's home), inches
     double settle_s = 0.0;          // keep simulating this long after the sequencer is done, s
     double max_time_s = 0.0;        // give up after this much simulated time; 0 = automatic
-    uint64_t trace_cap = 200000;    // most trace samples kept (decimated evenly beyond), >= 1000
+    // Velocity method: each waypoint's own time, the shortest for which no tip axis' reference
+    // velocity steps by more than this between waypoints, in/s (pfr::path::corner_times); 0 =
+    // off, every waypoint takes interval_s (the thesis).
+    double max_dv_in_s = 0.0;
+    uint64_t trace_cap = 200000; // most trace samples kept (decimated evenly beyond), >= 1000
 };
 
 // Throws std::invalid_argument naming the option ("--tv: ...") when a value is out of range.

@@ -73,6 +73,9 @@ kinematics::JointPath convert_path(const RunSpec &spec);
 // acceleration per volt at the waypoint's pose, clamped to the firmware's range), else empty.
 std::vector<JointPoint> scheduled_km(const RunSpec &spec, const plant::Arm &arm,
                                      const kinematics::JointPath &jp);
+// Each waypoint's own time in servo ticks when options.max_dv_in_s > 0 (pfr::path::corner_times
+// on the tip waypoints as the run executes them), else empty.
+std::vector<int32_t> scheduled_ticks(const RunSpec &spec, const kinematics::JointPath &jp);
 // The spec's kinematics as JSON (summary.json's config.kinematics; a log reader rebuilds the
 // conversion back to the tip from it), and back. from_json throws std::invalid_argument.
 nlohmann::json kinematics_json(const RunSpec &spec);

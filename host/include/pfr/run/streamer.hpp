@@ -18,9 +18,10 @@ class Streamer {
     static constexpr int kChunkPoints = 16; // waypoint_chunk_t.points capacity
 
     // `retransmit_s`: a sent chunk not acknowledged after this long is sent again. `km`: a
-    // scheduled model KM per waypoint and joint (Q15.16; 0 = keep), or empty for none.
+    // scheduled model KM per waypoint and joint (Q15.16; 0 = keep), or empty for none. `ticks`:
+    // each waypoint's own time in servo ticks (waypoint_chunk_t.ticks), or empty for none.
     Streamer(std::vector<JointPoint> points, int32_t run_id, int num_joints, int fifo_len,
-             double retransmit_s, std::vector<JointPoint> km = {});
+             double retransmit_s, std::vector<JointPoint> km = {}, std::vector<int32_t> ticks = {});
 
     // An MCU snapshot (from a drive command or a status): last chunk applied in order and the
     // FIFO space after it. Older snapshots than the newest seen are ignored: `order` is the MCU's
@@ -37,6 +38,8 @@ class Streamer {
     size_t in_flight() const { return inflight_.size(); }
     uint64_t retransmits() const { return retransmits_; }
     size_t points() const { return points_.size(); }
+    // Each waypoint's own time in ticks, or empty (see the constructor).
+    const std::vector<int32_t> &ticks() const { return ticks_; }
 
   private:
     struct InFlight {
@@ -45,6 +48,7 @@ class Streamer {
     };
     std::vector<JointPoint> points_;
     std::vector<JointPoint> km_;
+    std::vector<int32_t> ticks_;
     int32_t run_id_;
     int num_joints_;
     int fifo_len_;
