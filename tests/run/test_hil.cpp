@@ -935,6 +935,20 @@ TEST(RunHilBadOptions, ExitTwoWithClearMessage) {
          {"run", "circle", "--robot", "articulated", "--sph-limit", "--set", "servo.k1=9", "--out",
           o + "19"},
          "servo.k1"},
+        // Issue 16 finding 2: a run whose time limit exceeds --max-ticks (here 10^11 ticks,
+        // ~44 TB of log; and the path-derived 19.75 s at 1 us) is refused before it starts,
+        // by pfr run and pfr-plant alike, naming the estimate and the option that raises it.
+        {kPfr,
+         {"run", "linear-1", "--tick", "1e-6", "--max-time", "1e5", "--no-report", "--out",
+          o + "20"},
+         "--max-ticks: this run may take up to 100000000000 ticks"},
+        {kPfr, {"run", "linear-1", "--tick", "1e-6", "--out", o + "21"}, "19750000 ticks"},
+        {kPlant, {"linear-1", "--tick", "1e-6", "--out", o + "22"}, "--max-ticks"},
+        {kPfr, {"run", "linear-1", "--max-ticks", "999", "--out", o + "23"}, "--max-ticks"},
+        {kPfr, {"run", "circle", "--max-ticks", "1000", "--out", o + "24"}, "GB of run.lcmlog"},
+        {kPfr,
+         {"run", "linear-1", "--max-dv", "0.2", "--out", o + "25"},
+         "--max-dv: the velocity method's"},
     };
     int i = 0;
     for (const auto &c : cases) {
@@ -945,7 +959,7 @@ TEST(RunHilBadOptions, ExitTwoWithClearMessage) {
         EXPECT_NE(msg.find(c.names), std::string::npos) << what << ": stderr: " << msg;
         std::printf("%s -> %s", what.c_str(), msg.c_str());
     }
-    for (int k = 1; k <= 19; k++) {
+    for (int k = 1; k <= 25; k++) {
         EXPECT_FALSE(fs::exists(o + std::to_string(k) + "/summary.json")) << o << k;
         // Bad input is found before the run starts: no output directory either.
         if (k >= 13) {

@@ -170,6 +170,12 @@ void add_run_options(CLI::App *app, RunArgs &a) {
     app->add_option("--max-time", a.max_time_s,
                     "give up after this much simulated time, s (0: from the path length)")
         ->capture_default_str();
+    app->add_option("--max-ticks", a.max_ticks,
+                    "refuse a run whose time limit (--max-time, or the one derived from the path) "
+                    "exceeds this many ticks; each tick costs ~443 B of log and ~290 B of "
+                    "trace.csv (the default: 200 s at 50 us, ~1.8 GB of log)")
+        ->check(CLI::Range(uint64_t{1000}, uint64_t{1} << 40))
+        ->capture_default_str();
     app->add_flag("--adapt-km", a.adapt_km, "the listing's KM adaptation (off by default)");
     app->add_option("--encoder-counts", a.encoder_counts,
                     "encoder counts per motor revolution (0: ideal encoder)")
@@ -477,6 +483,7 @@ RunSpec make_spec(const RunArgs &a) {
     o.max_time_s = a.max_time_s;
     o.adapt_km = a.adapt_km;
     o.max_dv_in_s = a.max_dv;
+    o.max_ticks = a.max_ticks;
     o.start_in = {p.start[0], p.start[1], p.start[2]};
     validate(o);
     spec.sensors.encoder_counts_per_rev = a.encoder_counts;
@@ -496,6 +503,7 @@ RunSpec make_spec(const RunArgs &a) {
         throw std::invalid_argument(std::string(e.what()));
     }
     check_reach(p.file, spec.waypoints_in, o.start_in, jp, *rb);
+    tick_limit(spec, scheduled_ticks(spec, jp)); // refuses a run above --max-ticks
     spec.run_id = a.run_id != 0 ? a.run_id : fresh_run_id();
     return spec;
 }
@@ -515,6 +523,8 @@ std::vector<std::string> plant_node_argv(const RunArgs &a) {
                                   num(a.settle_s),
                                   "--max-time",
                                   num(a.max_time_s),
+                                  "--max-ticks",
+                                  std::to_string(a.max_ticks),
                                   "--encoder-counts",
                                   std::to_string(a.encoder_counts),
                                   "--tach-resolution",

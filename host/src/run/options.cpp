@@ -56,6 +56,8 @@ void validate(const RunOptions &o) {
     require(std::isfinite(o.max_time_s) && o.max_time_s >= 0.0 && o.max_time_s <= 1e5,
             "--max-time: must be 0..100000 s (0: from the path length)");
     require(o.trace_cap >= 1000, "trace cap: must be >= 1000");
+    require(o.max_ticks >= 1000 && o.max_ticks <= (uint64_t{1} << 40),
+            "--max-ticks: must be 1000..2^40");
     require(std::isfinite(o.max_dv_in_s) && o.max_dv_in_s >= 0.0 && o.max_dv_in_s <= 1000.0,
             "--max-dv: must be 0..1000 in/s (0: off)");
     require(o.max_dv_in_s == 0.0 || o.method == Method::kVelocity,

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #if defined(__linux__)
@@ -244,6 +245,32 @@ std::vector<int32_t> scheduled_ticks(const RunSpec &spec, const kinematics::Join
     return ticks;
 }
 
+uint64_t tick_limit(const RunSpec &spec, const std::vector<int32_t> &ticks) {
+    const auto &o = spec.options;
+    const double limit_s = auto_max_time_s(o, spec.waypoints_in.size());
+    double n = std::ceil(limit_s / o.tick_s);
+    if (o.max_time_s <= 0.0) {
+        // Waypoints slowed down for corners (--max-dv) take longer than the interval.
+        const int64_t tstep = std::llround(o.interval_s / o.tick_s);
+        for (int32_t k : ticks) {
+            n += static_cast<double>(std::max<int64_t>(0, k - tstep));
+        }
+    }
+    if (n > static_cast<double>(o.max_ticks)) {
+        char msg[512];
+        std::snprintf(msg, sizeof msg,
+                      "--max-ticks: this run may take up to %.0f ticks (%.6g s of simulated time "
+                      "at %g s per tick%s): about %.1f GB of run.lcmlog and %.1f GB of trace.csv; "
+                      "the cap is %llu ticks: raise it with --max-ticks, or lower --max-time",
+                      n, n * o.tick_s, o.tick_s,
+                      o.max_time_s > 0.0 ? ", --max-time" : ", the limit derived from the path",
+                      n * kLogBytesPerTick / 1e9, n * kTraceCsvBytesPerTick / 1e9,
+                      static_cast<unsigned long long>(o.max_ticks));
+        throw std::invalid_argument(msg);
+    }
+    return static_cast<uint64_t>(n);
+}
+
 Session::Session(const RunSpec &spec, double retransmit_s)
     : spec_(spec), kin_(make_kinematics(spec)), arm_(make_arm(spec)), joints_(convert_path(spec)),
       rng_(spec.sensor_seed),
@@ -253,15 +280,7 @@ Session::Session(const RunSpec &spec, double retransmit_s)
     const auto &o = spec_.options;
     state_.theta = joints_.start_q;
     sensors_ = plant::read(state_, spec_.sensors, rng_);
-    max_ticks_ =
-        static_cast<uint64_t>(std::ceil(auto_max_time_s(o, spec_.waypoints_in.size()) / o.tick_s));
-    if (o.max_time_s <= 0.0) {
-        // Waypoints slowed down for corners (--max-dv) take longer than the interval.
-        const int64_t tstep = std::llround(o.interval_s / o.tick_s);
-        for (int32_t k : streamer_.ticks()) {
-            max_ticks_ += static_cast<uint64_t>(std::max<int64_t>(0, k - tstep));
-        }
-    }
+    max_ticks_ = tick_limit(spec_, streamer_.ticks());
     settle_ticks_ = static_cast<uint64_t>(std::llround(o.settle_s / o.tick_s));
     trace_.name = spec_.name;
     trace_.tick_s = o.tick_s;

@@ -42,6 +42,7 @@ struct RunArgs {
     double tv_s = NAN;
     double tv_frac = NAN; // --tv-frac: TV = this x --interval (velocity method); excludes --tv
     double max_dv = 0.0;  // --max-dv: velocity method, corner slow-down, in/s (0: off)
+    uint64_t max_ticks = kDefaultMaxTicks; // --max-ticks: the cap on a run's ticks
     double valmin_rad = NAN;
     double tick_s = NAN;
     int sample_divider = 0;

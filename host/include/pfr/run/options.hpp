@@ -21,6 +21,12 @@ const char *to_string(Method m);
 const char *to_string(Excitation e);
 const char *to_string(ServoProfile p);
 
+// The default cap on a run's ticks (RunOptions::max_ticks, pfr run --max-ticks).
+inline constexpr uint64_t kDefaultMaxTicks = 4000000;
+// What one tick costs, bytes, as measured on the circle (run.lcmlog, trace.csv): for estimates.
+inline constexpr double kLogBytesPerTick = 443.0;
+inline constexpr double kTraceCsvBytesPerTick = 290.0;
+
 struct RunOptions {
     Method method = Method::kPosition;
     Excitation excitation = Excitation::kStep;
@@ -54,6 +60,10 @@ struct RunOptions {
     // velocity steps by more than this between waypoints, in/s (pfr::path::corner_times); 0 =
     // off, every waypoint takes interval_s (the thesis).
     double max_dv_in_s = 0.0;
+    // The most ticks a run may take (its time limit in ticks, checked before it starts): each
+    // tick costs ~443 bytes of log, ~290 of trace.csv and ~450 of memory when the log is read
+    // back, so the default 4e6 (200 s at 50 us) is ~1.8 GB of log (issue 16, finding 2).
+    uint64_t max_ticks = kDefaultMaxTicks;
     uint64_t trace_cap = 200000; // most trace samples kept (decimated evenly beyond), >= 1000
 };
 

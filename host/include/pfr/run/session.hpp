@@ -76,6 +76,10 @@ std::vector<JointPoint> scheduled_km(const RunSpec &spec, const plant::Arm &arm,
 // Each waypoint's own time in servo ticks when options.max_dv_in_s > 0 (pfr::path::corner_times
 // on the tip waypoints as the run executes them), else empty.
 std::vector<int32_t> scheduled_ticks(const RunSpec &spec, const kinematics::JointPath &jp);
+// The run's time limit in ticks: --max-time, or derived from the path (auto_max_time_s) plus
+// what --max-dv's slower waypoints add (`ticks`: scheduled_ticks). Throws std::invalid_argument
+// naming --max-ticks, with the estimated log and trace size, when it exceeds options.max_ticks.
+uint64_t tick_limit(const RunSpec &spec, const std::vector<int32_t> &ticks);
 // The spec's kinematics as JSON (summary.json's config.kinematics; a log reader rebuilds the
 // conversion back to the tip from it), and back. from_json throws std::invalid_argument.
 nlohmann::json kinematics_json(const RunSpec &spec);
