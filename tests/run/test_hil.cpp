@@ -567,6 +567,24 @@ TEST(RunHilFaults, SigintStopsTheRunCleanly) {
     }
 }
 
+// GIVEN pfr-plant waiting for an MCU that never comes (its start-up handshake), WHEN SIGTERM
+// reaches it, THEN it stops at once (issue 16 finding 9: it waited out its start-up timeout):
+// exit 130, its log closed, plant.json with outcome interrupted.
+TEST(RunHilFaults, SigtermEndsThePlantsWaitForAnMcu) {
+    pfr::run::enter_private_netns();
+    TempDir tmp;
+    const std::string out = tmp / "out";
+    auto plant = spawn(kPlant, {"linear-1", "--out", out}, tmp / "plant.err");
+    ASSERT_TRUE(wait_running(out + "/run.lcmlog.part", *plant));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    const auto t0 = Clock::now();
+    ASSERT_EQ(kill(plant->pid(), SIGTERM), 0);
+    EXPECT_EQ(wait_for(*plant, 10.0), 130) << slurp(tmp / "plant.err");
+    EXPECT_LT(secs_since(t0), 2.0);
+    EXPECT_TRUE(fs::exists(out + "/run.lcmlog"));
+    EXPECT_EQ(read_json(out + "/plant.json").value("outcome", std::string()), "interrupted");
+}
+
 // GIVEN pfr-mcu (--watchdog-ms 200) and pfr-plant running the circle, WHEN pfr-plant is
 // SIGKILLed mid-run, THEN within the watchdog time (asserted 1 s) pfr-mcu says "watchdog" on
 // stderr and publishes a command with 0 V on every joint, state fault (3), fault EXTERNAL (5);
@@ -949,6 +967,12 @@ TEST(RunHilBadOptions, ExitTwoWithClearMessage) {
         {kPfr,
          {"run", "linear-1", "--max-dv", "0.2", "--out", o + "25"},
          "--max-dv: the velocity method's"},
+        // Finding 9: an LCM URL liblcm has no provider for is bad input, before any output.
+        {kPfr,
+         {"run", "linear-1", "--mode", "hil", "--lcm-url", "bogus://x", "--out", o + "26"},
+         "--lcm-url: \"bogus://x\" is not PROVIDER://"},
+        {kPlant, {"linear-1", "--lcm-url", "udpm:/x", "--out", o + "27"}, "--lcm-url"},
+        {kMcu, {"--lcm-url", "bogus://x"}, "--lcm-url"},
     };
     int i = 0;
     for (const auto &c : cases) {
@@ -959,7 +983,7 @@ TEST(RunHilBadOptions, ExitTwoWithClearMessage) {
         EXPECT_NE(msg.find(c.names), std::string::npos) << what << ": stderr: " << msg;
         std::printf("%s -> %s", what.c_str(), msg.c_str());
     }
-    for (int k = 1; k <= 25; k++) {
+    for (int k = 1; k <= 27; k++) {
         EXPECT_FALSE(fs::exists(o + std::to_string(k) + "/summary.json")) << o << k;
         // Bad input is found before the run starts: no output directory either.
         if (k >= 13) {

@@ -48,6 +48,19 @@ static int parse_prob(const char *s, double *out) {
     return 0;
 }
 
+/* The providers liblcm 1.3 knows: a URL naming another fails in lcm_create after a message of
+ * its own; refused here as bad input instead. */
+static int known_lcm_provider(const char *url) {
+    static const char *const providers[] = {"udpm", "mpudpm", "tcpq", "memq", "file"};
+    for (size_t i = 0; i < sizeof(providers) / sizeof(providers[0]); i++) {
+        const size_t n = strlen(providers[i]);
+        if (strncmp(url, providers[i], n) == 0 && strncmp(url + n, "://", 3) == 0) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
 int main(int argc, char **argv) {
     static const struct option longopts[] = {
         {"lcm-url", required_argument, NULL, 'u'}, {"watchdog-ms", required_argument, NULL, 'w'},
@@ -70,6 +83,13 @@ int main(int argc, char **argv) {
             quiet = 1;
             break;
         case 'u':
+            if (!known_lcm_provider(optarg)) {
+                fprintf(stderr,
+                        "pfr-mcu: --lcm-url: '%.200s' is not PROVIDER://... with a provider "
+                        "liblcm has (udpm, mpudpm, tcpq, memq, file)\n",
+                        optarg);
+                return 2;
+            }
             opt.lcm_url = optarg;
             break;
         case 'w':

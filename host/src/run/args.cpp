@@ -605,7 +605,26 @@ std::vector<std::string> plant_node_argv(const RunArgs &a) {
     return v;
 }
 
+// liblcm 1.3's providers: a URL naming another fails only when LCM is opened, after liblcm's
+// own message and once the run's log exists (issue 16, finding 9); refused as bad input here.
+void check_lcm_url(const std::string &url) {
+    if (url.empty()) {
+        return;
+    }
+    const size_t sep = url.find("://");
+    const std::string provider = sep == std::string::npos ? std::string() : url.substr(0, sep);
+    for (const char *p : {"udpm", "mpudpm", "tcpq", "memq", "file"}) {
+        if (provider == p) {
+            return;
+        }
+    }
+    throw std::invalid_argument("--lcm-url: \"" + url.substr(0, 200) +
+                                "\" is not PROVIDER://... with a provider liblcm has (udpm, "
+                                "mpudpm, tcpq, memq, file)");
+}
+
 HilOptions make_hil_options(const RunArgs &a) {
+    check_lcm_url(a.lcm_url);
     if (!(a.command_timeout_ms >= 0.5 && a.command_timeout_ms <= 10000.0)) {
         throw std::invalid_argument("--command-timeout-ms: must be 0.5..10000");
     }

@@ -121,7 +121,7 @@ template <typename Send, typename Ok>
 bool handshake(Link &link, const HilOptions &o, Send send, Ok ok) {
     const auto t0 = Clock::now();
     auto last = t0 - std::chrono::seconds(1);
-    while (secs_since(t0) < o.startup_timeout_s) {
+    while (secs_since(t0) < o.startup_timeout_s && !stop_requested()) {
         if (secs_since(last) >= 0.05) {
             send();
             last = Clock::now();
@@ -159,19 +159,27 @@ RunResult run_hil_plant(Session &s, const HilOptions &o, HilStats *stats_out) {
 
     // 1. Configuration, re-sent until the MCU reports it in force.
     const auto cfg = s.config_message();
+    // A failed handshake: SIGINT/SIGTERM while waiting (it ends the wait), else the MCU.
+    const auto fail_start = [&s](const std::string &why) {
+        if (stop_requested()) {
+            s.fail(Outcome::kInterrupted, stop_message());
+        } else {
+            s.fail(Outcome::kMcuLost, why);
+        }
+    };
     const bool configured = handshake(
         link, o, [&] { link.publish(PFR_CH_CONFIG, cfg); },
         [&] {
             return link.have_status() && link.status().run_id == rid && link.status().configured;
         });
     if (!configured) {
-        s.fail(Outcome::kMcuLost, link.have_status() && link.status().run_id == rid
-                                      ? "MCU rejected the configuration (ctl_status " +
-                                            std::to_string(link.status().config_status) + ")"
-                                      : "no MCU took the configuration within " +
-                                            std::to_string(o.startup_timeout_s) +
-                                            " s (is pfr-mcu running on this "
-                                            "LCM network?)");
+        fail_start(link.have_status() && link.status().run_id == rid
+                       ? "MCU rejected the configuration (ctl_status " +
+                             std::to_string(link.status().config_status) + ")"
+                       : "no MCU took the configuration within " +
+                             std::to_string(o.startup_timeout_s) +
+                             " s (is pfr-mcu running on this "
+                             "LCM network?)");
     }
     if (!s.finished() && link.status().ticks > 0) {
         s.fail(Outcome::kMcuLost, "the MCU already ran run id " + std::to_string(rid) +
@@ -189,7 +197,7 @@ RunResult run_hil_plant(Session &s, const HilOptions &o, HilStats *stats_out) {
             },
             [&] { return s.streamer().acked() >= 0 && s.streamer().in_flight() == 0; });
         if (!filled) {
-            s.fail(Outcome::kMcuLost, "MCU did not acknowledge the first waypoint chunks");
+            fail_start("MCU did not acknowledge the first waypoint chunks");
         }
     }
     // 3. Start.
@@ -198,7 +206,7 @@ RunResult run_hil_plant(Session &s, const HilOptions &o, HilStats *stats_out) {
         if (!handshake(
                 link, o, [&] { link.publish(PFR_CH_CONTROL, start); },
                 [&] { return link.status().state != 0; })) {
-            s.fail(Outcome::kMcuLost, "MCU did not start");
+            fail_start("MCU did not start");
         }
     }
     // 4. Lock-step: publish state k, wait for command k, re-request on timeout.
