@@ -495,7 +495,7 @@ TEST(Conversion, OutsideTheReachSphere) {
     } catch (const pk::KinematicsError &e) {
         EXPECT_EQ(e.index, 2u);
         EXPECT_EQ(e.point, w[2]);
-        EXPECT_TRUE(contains(e.what(), "waypoint 2 (1.1, 0.5, 0.5): rho 0.6 > 0.5")) << e.what();
+        EXPECT_TRUE(contains(e.what(), "waypoint 3 (1.1, 0.5, 0.5): rho 0.6 > 0.5")) << e.what();
     }
     // Scaling past the sphere without limiting: the message says so.
     pk::ConversionOptions o;
@@ -526,7 +526,7 @@ TEST(Conversion, KeepOut) {
     } catch (const pk::KinematicsError &e) {
         EXPECT_EQ(e.index, first);
         EXPECT_EQ(first, 19u); // x = .405
-        EXPECT_TRUE(contains(e.what(), "waypoint 19 (0.405, 0.5, 0.5): 0.095 in from the arm's "
+        EXPECT_TRUE(contains(e.what(), "waypoint 20 (0.405, 0.5, 0.5): 0.095 in from the arm's "
                                        "centre (0.5, 0.5, 0.5): inside the keep-out sphere of "
                                        "radius 0.1 in (--keep-out)"))
             << e.what();
@@ -548,7 +548,7 @@ TEST(Conversion, KeepOut) {
     const std::string m = what_of([&] {
         (void)pk::ArticulatedKinematics(o).to_joints({1.0, 0.5, 0.5}, {{0.5, 0.5, 0.8}});
     });
-    EXPECT_TRUE(contains(m, "waypoint 0 (0.5, 0.5, 0.8): 0.09 in from")) << m;
+    EXPECT_TRUE(contains(m, "waypoint 1 (0.5, 0.5, 0.8): 0.09 in from")) << m;
     EXPECT_TRUE(contains(m, "commanded as (0.5, 0.5, 0.59)")) << m;
 }
 
@@ -565,7 +565,7 @@ TEST(Conversion, NonFinite) {
             FAIL() << k->name();
         } catch (const pk::KinematicsError &e) {
             EXPECT_EQ(e.index, 2u);
-            EXPECT_EQ(std::string(e.what()), "waypoint 2 (0.7, nan, 0.5): non-finite coordinate");
+            EXPECT_EQ(std::string(e.what()), "waypoint 3 (0.7, nan, 0.5): non-finite coordinate");
         }
         const std::string m = what_of([&] { (void)k->to_joints({inf, 0.5, 0.5}, {}); });
         EXPECT_EQ(m, "start (inf, 0.5, 0.5): non-finite coordinate");
@@ -675,7 +675,7 @@ TEST(KeepOutDefault, ShippedPaths) {
             EXPECT_EQ(first_inside, 167u);
             const std::string m = what_of(
                 [&] { (void)pk::ArticulatedKinematics(o).to_joints(path.start, path.waypoints); });
-            EXPECT_EQ(m, "waypoint 167 (0.45, 0.55, 0.55): 0.0866025 in from the arm's centre "
+            EXPECT_EQ(m, "waypoint 168 (0.45, 0.55, 0.55): 0.0866025 in from the arm's centre "
                          "(0.5, 0.5, 0.5): inside the keep-out sphere of radius 0.1 in "
                          "(--keep-out)");
             EXPECT_LT(closest, 1e-15);

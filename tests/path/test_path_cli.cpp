@@ -243,6 +243,6 @@ TEST(PathCli, ArticulatedJointsJson) {
     EXPECT_EQ(joints.at("direct_conversion_in").size(), j.at("points").get<size_t>());
     const CliRun bad = pfr("path linear-3 --robot articulated");
     EXPECT_EQ(bad.status, 2);
-    EXPECT_NE(bad.err.find("waypoint 167"), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find("waypoint 168"), std::string::npos) << bad.err;
     EXPECT_EQ(pfr("path linear-3 --robot articulated --no-keep-out").status, 0);
 }

@@ -304,7 +304,7 @@ TEST(RunSilArticulatedBadInput, ClearErrorsNamingThePointOrOption) {
     {
         RunArgs a = articulated("linear-3");
         a.no_keep_out = false;
-        cases.push_back({a, "waypoint 167 (0.45, 0.55, 0.55)"});
+        cases.push_back({a, "waypoint 168 (0.45, 0.55, 0.55)"});
     }
     {
         RunArgs a = articulated("circle");

@@ -932,7 +932,7 @@ TEST(RunHilBadOptions, ExitTwoWithClearMessage) {
         {kPfr, {"run", nosphli, "--robot", "articulated", "--out", o + "13"}, "reach sphere"},
         {kPfr,
          {"run", "linear-3", "--robot", "articulated", "--sph-limit", "--out", o + "14"},
-         "waypoint 167"},
+         "waypoint 168"},
         {kPfr,
          {"run", "circle", "--robot", "articulated", "--sph-limit", "--dynamics", "newton", "--out",
           o + "15"},

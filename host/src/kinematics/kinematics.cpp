@@ -76,7 +76,7 @@ void check_non_negative(const char *name, double v) {
 
 std::string describe_point(std::size_t index, const Vec3 &point) {
     return (index == KinematicsError::kStart ? std::string("start")
-                                             : "waypoint " + std::to_string(index)) +
+                                             : "waypoint " + std::to_string(index + 1)) +
            " " + vec(point);
 }
 

@@ -274,7 +274,7 @@ void check_reach(const std::string &path, const std::vector<Vec3> &wps, const Ve
             const double v = q[static_cast<Eigen::Index>(j)];
             if (!(v >= rb.joint_min[j] && v <= rb.joint_max[j])) {
                 char msg[400];
-                const std::string who = i == 0 ? "the start" : "waypoint " + std::to_string(i - 1);
+                const std::string who = i == 0 ? "the start" : "waypoint " + std::to_string(i);
                 std::snprintf(msg, sizeof msg,
                               "%s: %s (%.6g, %.6g, %.6g in) is joint %zu = %.6g rad, beyond the "
                               "%s robot's joint limits [%.6g, %.6g] rad (%s; the MCU's position "
