@@ -269,6 +269,16 @@ TEST(RunProvenanceCli, SummaryAndReportNameBuildDateHostCommand) {
     ASSERT_NE(at_config, std::string::npos);
     EXPECT_LT(at_version, at_config);
     EXPECT_NE(html.find(date), std::string::npos);
+    // The headline's drive rows: sign changes, then the reversals through +-1 % VSAT (chatter,
+    // issue 14) with summary.json's counts.
+    const auto at_sc = html.find("drive voltage sign changes");
+    const auto at_rev = html.find("drive reversals through +-1 % VSAT");
+    ASSERT_NE(at_sc, std::string::npos);
+    ASSERT_NE(at_rev, std::string::npos);
+    EXPECT_LT(at_sc, at_rev);
+    const auto rev = s["drive_reversals"].get<std::vector<long long>>();
+    ASSERT_EQ(rev.size(), 3u);
+    EXPECT_NE(html.find(std::to_string(rev[0]), at_rev), std::string::npos);
 }
 
 // GIVEN the demo circle in SIL (position method, STEP, the thesis' VALMIN), WHEN it runs with

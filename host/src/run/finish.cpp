@@ -93,6 +93,12 @@ void add_headline(pfr::report::Options &o, const nlohmann::json &summary) {
         h.emplace_back("drive voltage sign changes (joints 1, 2, 3)",
                        joints3(sc, 10) + " (" + joints3(scs, 4) + " per s of simulated time)");
     }
+    const auto rv = summary.value("drive_reversals", nlohmann::json());
+    const auto rvs = summary.value("drive_reversals_per_s", nlohmann::json());
+    if (rv.is_array() && rv.size() == 3 && rvs.is_array() && rvs.size() == 3) {
+        h.emplace_back("drive reversals through +-1 % VSAT, chatter (joints 1, 2, 3)",
+                       joints3(rv, 10) + " (" + joints3(rvs, 4) + " per s of simulated time)");
+    }
 }
 
 // Links to the run's raw files that exist in run_dir, relative to out_dir (the report may be
