@@ -218,15 +218,26 @@ bool app_on_state(app_t *a, const pfr_sensor_state_t *m, uint32_t now_us,
     return true;
 }
 
-bool app_poll_watchdog(app_t *a, uint32_t now_us, pfr_mcu_status_t *status) {
+app_watchdog_t app_poll_watchdog(app_t *a, uint32_t now_us, pfr_mcu_status_t *status,
+                                 pfr_drive_command_t *off) {
     if (!a->watchdog_armed || !hal_time_before(a->last_state_us + a->watchdog_us, now_us)) {
-        return false;
+        return APP_WD_NONE;
     }
     a->watchdog_armed = false;
+    *off = a->last_cmd;
+    memset(off->volt, 0, sizeof(off->volt));
+    const seq_state_t state = a->ctl.seq.state;
+    if (state == SEQ_DONE || state == SEQ_FAULT) {
+        /* Nothing is going: the plant stops sending states after the last tick. A FAULT drives
+         * 0 V already; DONE held the last waypoint, and with no state to servo on, holds 0 V. */
+        return APP_WD_END;
+    }
     a->watchdog_trips++;
     ctl_fault(&a->ctl, SEQ_FAULT_EXTERNAL);
     app_status(a, now_us, status);
-    return true;
+    off->state = (int8_t)SEQ_FAULT;
+    off->fault = (int8_t)SEQ_FAULT_EXTERNAL;
+    return APP_WD_TRIP;
 }
 
 /* Encode-and-send helpers, into the app's own buffer (so several apps can run in one process). */
@@ -313,14 +324,14 @@ void app_run(app_t *a) {
             app_dispatch(a, ch, rx_buf, (uint32_t)n, now);
         }
         pfr_mcu_status_t st;
-        if (app_poll_watchdog(a, now, &st)) {
+        pfr_drive_command_t off;
+        const app_watchdog_t wd = app_poll_watchdog(a, now, &st, &off);
+        if (wd == APP_WD_TRIP) {
             hal_console("pfr-mcu: watchdog: no sensor state within the watchdog time; drive 0 V, "
                         "fault EXTERNAL (resume with control op 2)");
             send_status(a, &st);
-            pfr_drive_command_t off = a->last_cmd;
-            memset(off.volt, 0, sizeof(off.volt));
-            off.state = (int8_t)SEQ_FAULT;
-            off.fault = (int8_t)SEQ_FAULT_EXTERNAL;
+        }
+        if (wd != APP_WD_NONE) {
             send_command(a, &off);
         }
         if (!hal_time_before(now, last_status_us + 100000u)) {

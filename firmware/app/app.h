@@ -57,9 +57,20 @@ void app_on_control(app_t *a, const pfr_mcu_control_t *m, pfr_mcu_status_t *stat
  * state (k == next_tick - 1, the plant re-requesting a lost command) fills the cached command.
  * Returns true when *cmd is to be sent; false for a stale or foreign state (counted). */
 bool app_on_state(app_t *a, const pfr_sensor_state_t *m, uint32_t now_us, pfr_drive_command_t *cmd);
-/* Trips the watchdog when no state came for watchdog_us while armed: drive off (the controller
- * faults with EXTERNAL, so every later command is 0 V) and returns true once per trip. */
-bool app_poll_watchdog(app_t *a, uint32_t now_us, pfr_mcu_status_t *status);
+/* What app_poll_watchdog found. */
+typedef enum {
+    APP_WD_NONE = 0, /* a state came within watchdog_us, or the watchdog is not armed */
+    /* The run was going and no state came for watchdog_us: the controller faults with EXTERNAL
+     * (every later command is 0 V, RESUME goes on), the trip is counted; send *status and *off. */
+    APP_WD_TRIP,
+    /* The run had ended (DONE or FAULT) and no state came for watchdog_us, as after a run's last
+     * tick: the drive goes off (send *off, 0 V, the state as it is), no fault, nothing counted. */
+    APP_WD_END,
+} app_watchdog_t;
+/* Polls the watchdog (armed by each state answered, disarmed when it fires); on TRIP fills
+ * *status, on TRIP and END the 0 V command *off (the last command with its volts zeroed). */
+app_watchdog_t app_poll_watchdog(app_t *a, uint32_t now_us, pfr_mcu_status_t *status,
+                                 pfr_drive_command_t *off);
 void app_status(const app_t *a, uint32_t now_us, pfr_mcu_status_t *status);
 
 /* Decodes one message of channel ch and handles it; encodes the replies and sends them with

@@ -38,10 +38,37 @@ class App {
         }
         return st;
     }
-    pfr::mcu_status_t trip_watchdog() {
+    // The drive command the app answers state m with (fails the test if it sends none).
+    pfr::drive_command_t answer(const pfr::sensor_state_t &m) {
+        std::vector<uint8_t> buf(static_cast<size_t>(m.getEncodedSize()));
+        m.encode(buf.data(), 0, static_cast<int>(buf.size()));
+        app_dispatch(app_.get(), HAL_CH_STATE, buf.data(), static_cast<uint32_t>(buf.size()),
+                     now_us_);
+        return take_command();
+    }
+    pfr::drive_command_t take_command() {
+        pfr::drive_command_t cmd{};
+        int commands = 0;
+        hal_sil_msg_t out[HAL_SIL_OUTBOX];
+        const uint32_t n = hal_sil_take(out, HAL_SIL_OUTBOX);
+        for (uint32_t i = 0; i < n; i++) {
+            if (out[i].ch == HAL_CH_COMMAND) {
+                EXPECT_GE(cmd.decode(out[i].data, 0, static_cast<int>(out[i].len)), 0);
+                commands++;
+            }
+        }
+        EXPECT_EQ(commands, 1);
+        return cmd;
+    }
+    // Lets the watchdog time pass; what the watchdog then says, and the command it fills.
+    app_watchdog_t quiet(pfr_mcu_status_t *st, pfr_drive_command_t *off) {
         now_us_ += 10 * APP_WATCHDOG_US_DEFAULT;
+        return app_poll_watchdog(app_.get(), now_us_, st, off);
+    }
+    pfr::mcu_status_t trip_watchdog() {
         pfr_mcu_status_t st;
-        EXPECT_TRUE(app_poll_watchdog(app_.get(), now_us_, &st));
+        pfr_drive_command_t off;
+        EXPECT_EQ(quiet(&st, &off), APP_WD_TRIP);
         pfr::mcu_status_t s{};
         s.state = st.state;
         s.fault = st.fault;
@@ -131,6 +158,65 @@ TEST_F(AppPause, AChunkBeyondTheLimitDuringAPauseEndsTheRunAndIsNotAcked) {
     st = app.send(HAL_CH_CONTROL, s.control_message(pfr::mcu_control_t::OP_RESUME));
     EXPECT_EQ(st.state, SEQ_FAULT);
     EXPECT_EQ(st.fault, SEQ_FAULT_WAYPOINT_RANGE);
+}
+
+// GIVEN a run that reached DONE (one waypoint where the arm stands, end of path) WHEN the plant
+// goes quiet, as it does after the last tick while it writes its outputs THEN the watchdog ends
+// the drive (0 V) without a trip or a fault: the run stays DONE, and app_run says nothing (a
+// trip here made `pfr run -q` print the watchdog line when the plant was slow, issue 16).
+TEST_F(AppPause, AQuietPlantAfterDoneIsTheEndOfTheRunNotATrip) {
+    ASSERT_TRUE(app.send(HAL_CH_CONFIG, s.config_message()).configured);
+    pfr::sensor_state_t m = s.state_message();
+    auto c = chunk(s, 0, 0, 1);
+    for (int j = 0; j < 3; j++) {
+        c.points[0][j] = m.pos[j];
+    }
+    c.end_of_path = 1;
+    ASSERT_EQ(app.send(HAL_CH_WAYPOINTS, c).chunk_ack, 0);
+    ASSERT_EQ(app.send(HAL_CH_CONTROL, s.control_message(pfr::mcu_control_t::OP_START)).state,
+              SEQ_RUNNING);
+    pfr::drive_command_t cmd{};
+    for (int k = 0; k < 100000 && cmd.state != SEQ_DONE; k++) {
+        m.tick = k;
+        cmd = app.answer(m);
+        ASSERT_NE(cmd.state, SEQ_FAULT) << "tick " << k;
+    }
+    ASSERT_EQ(cmd.state, SEQ_DONE);
+    pfr_mcu_status_t st;
+    pfr_drive_command_t off;
+    EXPECT_EQ(app.quiet(&st, &off), APP_WD_END);
+    EXPECT_EQ(off.state, SEQ_DONE);
+    EXPECT_EQ(off.tick, cmd.tick);
+    for (int j = 0; j < 3; j++) {
+        EXPECT_EQ(off.volt[j], 0) << "joint " << j;
+    }
+    const auto after = app.send(HAL_CH_CONTROL, s.control_message(99)); // any reply: a status
+    EXPECT_EQ(after.state, SEQ_DONE);
+    EXPECT_EQ(after.watchdog_trips, 0);
+    // ... and it fires once: quiet for longer is nothing new
+    EXPECT_EQ(app.quiet(&st, &off), APP_WD_NONE);
+}
+
+// GIVEN a run going WHEN the plant goes quiet THEN the watchdog trips (counted, fault EXTERNAL)
+// and the command it gives is 0 V marked FAULT.
+TEST_F(AppPause, AQuietPlantMidRunTripsTheWatchdog) {
+    ASSERT_TRUE(app.send(HAL_CH_CONFIG, s.config_message()).configured);
+    ASSERT_EQ(app.send(HAL_CH_WAYPOINTS, chunk(s, 0, 0, 16)).chunk_ack, 0);
+    (void)app.send(HAL_CH_CONTROL, s.control_message(pfr::mcu_control_t::OP_START));
+    const auto cmd = app.answer(s.state_message());
+    ASSERT_EQ(cmd.state, SEQ_RUNNING);
+    pfr_mcu_status_t st;
+    pfr_drive_command_t off;
+    ASSERT_EQ(app.quiet(&st, &off), APP_WD_TRIP);
+    EXPECT_EQ(st.state, SEQ_FAULT);
+    EXPECT_EQ(st.fault, SEQ_FAULT_EXTERNAL);
+    EXPECT_EQ(st.watchdog_trips, 1);
+    EXPECT_EQ(off.state, SEQ_FAULT);
+    EXPECT_EQ(off.fault, SEQ_FAULT_EXTERNAL);
+    EXPECT_EQ(off.tick, cmd.tick);
+    for (int j = 0; j < 3; j++) {
+        EXPECT_EQ(off.volt[j], 0) << "joint " << j;
+    }
 }
 
 } // namespace
