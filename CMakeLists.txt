@@ -15,7 +15,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(PFR_WERROR "Treat warnings as errors" ON)
 option(PFR_TESTS "Build the tests" ON)
-option(PFR_SANITIZE "Build tests with -fsanitize=undefined,address" OFF)
+option(PFR_FUZZ "Build the libFuzzer targets of tests/fuzz (clang, a build dir of its own: make fuzz)" OFF)
+option(PFR_SANITIZE "ASan, LSan and UBSan (fatal) on every native target, firmware included" OFF)
 include(cmake/pfr.cmake)
 
 if(CMAKE_CROSSCOMPILING)
@@ -53,4 +54,7 @@ add_subdirectory(firmware)
 add_subdirectory(host)
 if(PFR_TESTS)
   add_subdirectory(tests)
+endif()
+if(PFR_FUZZ AND NOT PFR_TESTS) # with the tests, tests/ adds it
+  add_subdirectory(tests/fuzz)
 endif()

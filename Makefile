@@ -3,7 +3,7 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=RelWithDebInfo
-.PHONY: all deps build firmware test bench demo pil-demo format clean
+.PHONY: all deps build firmware test bench demo pil-demo format clean fuzz-build fuzz-smoke fuzz
 
 all: build
 
@@ -24,6 +24,7 @@ firmware: deps
 
 test: build firmware
 	ctest --test-dir $(BUILD) --output-on-failure -j $(JOBS)
+	$(MAKE) --no-print-directory fuzz-smoke
 
 bench: build firmware
 	tools/bench.sh $(BUILD)
@@ -47,6 +48,51 @@ format:
 
 clean:
 	rm -rf $(BUILD)
+
+# The fuzz targets (tests/fuzz/README.md): clang + libFuzzer + ASan/UBSan in $(FUZZ_BUILD).
+# fuzz-smoke (part of `make test`): every corpus input once, then FUZZ_SMOKE_SECONDS of fuzzing
+# per target. `make fuzz`: FUZZ_SECONDS per target (FUZZ_TARGETS, default all), new inputs kept.
+FUZZ_BUILD ?= $(BUILD)/clang-fuzz
+FUZZ_SMOKE_SECONDS ?= 10
+FUZZ_SECONDS ?= 300
+FUZZ_TARGETS ?=
+
+$(FUZZ_BUILD)/build.ninja: | deps
+	cmake -S . -B $(FUZZ_BUILD) -G Ninja -C tests/fuzz/config.cmake
+
+fuzz-build: deps $(FUZZ_BUILD)/build.ninja
+	cmake --build $(FUZZ_BUILD) -j $(JOBS) --target pfr-fuzzers
+
+fuzz-smoke: fuzz-build
+	FUZZ_SMOKE_SECONDS=$(FUZZ_SMOKE_SECONDS) ctest --test-dir $(FUZZ_BUILD) --output-on-failure \
+	  -j $(JOBS) -L fuzz
+
+fuzz: fuzz-build
+	tests/fuzz/fuzz.sh run $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+
+# The sanitizer build: ASan + LeakSanitizer + UBSan (fatal), firmware included, in $(SAN_BUILD),
+# with its own Cortex-M3 images (never instrumented) in $(SAN_BUILD)/arm. The whole suite runs
+# there but for SAN_SKIP_LABEL, the tests that run pfr under `prlimit --as` (an ASan program
+# cannot start under an address-space limit: its shadow memory is ~15 TiB;
+# test_hostile_log_reader reads the same corruptions in-process instead), and SAN_SKIP (a ctest
+# -E regex, empty by default). SAN_CTEST_ARGS: more ctest arguments (e.g. -R RunHil).
+SAN_BUILD ?= $(BUILD)/asan
+SAN_SKIP_LABEL ?= address-space-limit
+SAN_SKIP ?=
+SAN_CTEST_ARGS ?=
+SAN_ENV = ASAN_OPTIONS=detect_leaks=1:check_initialization_order=1:strict_init_order=1 \
+  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+.PHONY: sanitize
+
+$(SAN_BUILD)/build.ninja: | deps
+	cmake -S . -B $(SAN_BUILD) -G Ninja $(CMAKE_FLAGS) -DPFR_SANITIZE=ON
+
+sanitize: deps $(SAN_BUILD)/build.ninja
+	$(MAKE) --no-print-directory firmware BUILD=$(SAN_BUILD)
+	cmake --build $(SAN_BUILD) -j $(JOBS)
+	$(SAN_ENV) ctest --test-dir $(SAN_BUILD) --output-on-failure -j $(JOBS) \
+	  $(if $(SAN_SKIP_LABEL),-LE '$(SAN_SKIP_LABEL)') $(if $(SAN_SKIP),-E '$(SAN_SKIP)') \
+	  $(SAN_CTEST_ARGS)
 
 # Debugging the board image: `make qemu` runs $(IMAGE) (pfr-fw: the boot self-check; pfr-fw-echo,
 # pfr-fw-app: see firmware/port/lm3s6965) on QEMU's lm3s6965evb, halted before its first

@@ -10,27 +10,65 @@ if(PFR_WERROR)
   list(APPEND PFR_CXX_WARNINGS -Werror)
 endif()
 
+# Sanitizers (PFR_SANITIZE, `make sanitize`): ASan (with LeakSanitizer) and UBSan on every native
+# target from here down: host C++, tests, the firmware C (core, link, app, the pfr-mcu and SIL
+# ports) and the lcm-gen C the MCU decodes its messages with. UBSan does not recover
+# (-fno-sanitize-recover=all): a finding ends the process with a non-zero status, so it fails the
+# test that met it. Never on the Cortex-M build: no sanitizer runtime exists for the board.
+#
+# With GCC, UBSan's vptr check is left out (C++). GCC 12 miscompiles a call through a pointer to
+# member function whose object is read through a polymorphic pointer under -fsanitize=vptr: it
+# evaluates the (checked) object pointer only on the virtual-function branch of the call and reads
+# a stale register on the other. LCM's C++ API dispatches every handler method that way
+# ((subs->handler->*subs->handlerMethod)(...) in lcm/lcm-cpp-impl.hpp, LCMMH*Subscription), so
+# pfr-plant and every other subscriber crashed on its first message (issue 16 finding 8;
+# tests/sanitize/lcm_handler_method.cpp is the reproduction). Clang compiles it right and keeps it.
+set(PFR_SANITIZE_FLAGS)
+if(PFR_SANITIZE)
+  if(CMAKE_CROSSCOMPILING)
+    message(WARNING "PFR_SANITIZE is ignored in a cross build (no sanitizer runtime on the board)")
+  else()
+    set(PFR_SANITIZE_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all)
+    add_compile_options(${PFR_SANITIZE_FLAGS} -fno-omit-frame-pointer
+                        $<$<COMPILE_LANG_AND_ID:CXX,GNU>:-fno-sanitize=vptr>)
+    add_link_options(${PFR_SANITIZE_FLAGS})
+  endif()
+endif()
+# What a program linking an installed sanitized libpfr_fw_core.a needs too (pfr_fw_core.pc.in's
+# Libs; empty when not sanitized).
+set(PFR_PC_SANITIZE_LIBS)
+foreach(_f ${PFR_SANITIZE_FLAGS})
+  string(APPEND PFR_PC_SANITIZE_LIBS " ${_f}")
+endforeach()
+
 function(pfr_c_target tgt)
   target_compile_options(${tgt} PRIVATE ${PFR_C_WARNINGS})
+  # A sanitized static library needs the sanitizer runtimes wherever it is linked: also outside
+  # this project (the installed pfr::fw_core's INTERFACE_LINK_OPTIONS).
+  get_target_property(_type ${tgt} TYPE)
+  if(PFR_SANITIZE_FLAGS AND _type STREQUAL "STATIC_LIBRARY")
+    target_link_options(${tgt} INTERFACE ${PFR_SANITIZE_FLAGS})
+  endif()
 endfunction()
 
 function(pfr_cxx_target tgt)
   target_compile_options(${tgt} PRIVATE ${PFR_CXX_WARNINGS})
-  if(PFR_SANITIZE)
-    target_compile_options(${tgt} PRIVATE -fsanitize=undefined,address -fno-omit-frame-pointer)
-    target_link_options(${tgt} PRIVATE -fsanitize=undefined,address)
-  endif()
 endfunction()
 
-# A GoogleTest executable registered with CTest. Usage: pfr_gtest(name SOURCES a.cpp b.cpp LIBS x y)
+# A GoogleTest executable registered with CTest.
+# Usage: pfr_gtest(name SOURCES a.cpp b.cpp LIBS x y [LABEL l]); LABEL goes on each of its tests.
 function(pfr_gtest name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   pfr_cxx_target(${name})
   include(GoogleTest)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 300)
+  set(_props TIMEOUT 300)
+  if(T_LABEL)
+    list(APPEND _props LABELS ${T_LABEL})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES ${_props})
 endfunction()
 
 # Debian splits OpenCV into per-module -dev packages; the CMake config comes only with the whole

@@ -21,6 +21,7 @@ PKGS=(
   qemu-system-arm gdb-multiarch
   iproute2 util-linux
   parallel
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -56,7 +56,9 @@ std::unordered_set<std::string> undefined_names(const std::string &text, const V
     }
     p.SetExpr(text);
     std::unordered_set<std::string> names;
-    for (const auto &[name, addr] : p.GetUsedVar()) {
+    for (const auto &used : p.GetUsedVar()) {
+        // Not a structured binding: C++17 lambdas cannot capture one (clang refuses it).
+        const std::string &name = used.first;
         if (std::none_of(vars.begin(), vars.end(),
                          [&](const auto &v) { return v.first == name; })) {
             names.insert(name);

@@ -462,16 +462,18 @@ PathSpec parse_spec(const std::string &toml_text, const std::string &file) {
         spec.keep_repeats = r.boolean(*v, "keep_repeats");
     }
     if (const toml::node *v = root.get("max_points")) {
-        const auto n = v->value<int64_t>();
-        if (!v->is_integer() || !n || *n < 1) {
+        // The type first: value<int64_t>() converts a float, undefined past int64's range
+        // (max_points = 1e300; found by tests/fuzz).
+        if (!v->is_integer() || v->as_integer()->get() < 1) {
             r.fail(line_of(*v), "max_points", "must be a positive integer");
         }
-        if (*n > static_cast<int64_t>(kMaxPointsLimit)) {
+        const int64_t n = v->as_integer()->get();
+        if (n > static_cast<int64_t>(kMaxPointsLimit)) {
             r.fail(line_of(*v), "max_points",
                    "must be at most " + std::to_string(kMaxPointsLimit) + ", not " +
-                       std::to_string(*n) + "; raise the maximum step instead");
+                       std::to_string(n) + "; raise the maximum step instead");
         }
-        spec.max_points = static_cast<std::size_t>(*n);
+        spec.max_points = static_cast<std::size_t>(n);
     }
     if (const toml::node *v = root.get("workspace")) {
         spec.workspace = r.step(*v, "workspace");
