@@ -12,5 +12,6 @@
 #define PFR_CH_STATUS "PFR_STATUS"       /* mcu_status_t, MCU -> host */
 #define PFR_CH_TRUTH "PFR_TRUTH"         /* plant_truth_t, written to the run log only */
 #define PFR_CH_RUN_INFO "PFR_RUN_INFO"   /* run_info_t, first event of every run log */
+#define PFR_CH_RUN_END "PFR_RUN_END"     /* run_end_t, last event of every run log (v3) */
 
 #endif

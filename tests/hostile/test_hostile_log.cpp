@@ -352,4 +352,66 @@ TEST_F(HostileLog, UndecodableCommandIsNamed) {
         << r.err;
 }
 
+// Finding 6: a log cut between two events read as a shorter whole run. The plant ends every log
+// with PFR_RUN_END (run_info_t version 3): a closed log without it is truncated, and says how to
+// report what it holds (as NAME.part: CutPartLogIsReportedAsInterrupted).
+TEST_F(HostileLog, CutBetweenEventsIsTruncation) {
+    ASSERT_EQ(events_.back().channel, "PFR_RUN_END");
+    for (const size_t n : {events_.size() / 2, events_.size() - 1}) {
+        SCOPED_TRACE(n);
+        expect_refused(report(log_.substr(0, events_[n].offset)),
+                       "truncated after event " + std::to_string(n - 1), "no PFR_RUN_END");
+    }
+}
+
+// A log written before PFR_RUN_END existed (version 2) has none and still reads.
+TEST_F(HostileLog, VersionTwoLogWithoutAnEndReads) {
+    std::string b = log_.substr(0, events_.back().offset);
+    put_be32(b, events_[nth("PFR_RUN_INFO", 0)].data + 8 + 8 + 4, 2);
+    const Result r = report(b);
+    EXPECT_EQ(r.status, 0) << r.err;
+}
+
+// Finding 6: byte flips that leave a log decodable gave "done" with altered values (a Y tip of
+// -1.3e-62). PFR_RUN_END's log hash covers every applied command's and truth's bytes.
+TEST_F(HostileLog, AlteredTruthOrCommandIsRefused) {
+    const size_t end = nth("PFR_RUN_END", 0);
+    // plant_truth_t: fingerprint 8, utime 8, tick 8, t 8, num_joints 1, then six double[3];
+    // tip_pos is the fifth: its Y's last (least significant) byte. drive_command_t: ref[1]'s.
+    constexpr size_t kTruthTipYLow = 8 + 8 + 8 + 8 + 1 + 4 * 24 + 8 + 7;
+    constexpr size_t kCmdRefYLow = kCmdNumJoints + 1 + 12 + 4 + 3;
+    for (const auto &[channel, at] : {std::pair<std::string, size_t>{"PFR_TRUTH", kTruthTipYLow},
+                                      {"PFR_COMMAND", kCmdRefYLow}}) {
+        SCOPED_TRACE(channel);
+        std::string b = log_;
+        const size_t i = events_[nth(channel, 100)].data + at;
+        b[i] = static_cast<char>(b[i] ^ 0x01);
+        expect_refused(report(b), "event " + std::to_string(end) + ": PFR_RUN_END", "altered");
+    }
+}
+
+// The end record is untrusted too: its string lengths are checked before it is decoded.
+TEST_F(HostileLog, RunEndStringLengthIsChecked) {
+    const Event &e = events_[nth("PFR_RUN_END", 0)];
+    std::string b = log_;
+    put_be32(b, e.data + 8 + 8 + 4 + 8 + 8 + 8, 0x7fffffffu); // outcome's length
+    expect_refused(report(b), "event " + std::to_string(events_.size() - 1), "outcome length");
+}
+
+// Finding 6: a command whose tick was damaged (out of sequence) took the place of every later
+// one: every later tick dropped, exit 0, outcome "running". Now it alone is skipped and named.
+TEST_F(HostileLog, OutOfSequenceCommandIsSkippedAndNamed) {
+    std::string b = log_;
+    const size_t i = nth("PFR_COMMAND", 50);
+    b[events_[i].data + 16 + 3] ^= 0x02; // its tick (after fingerprint and utime) + 2^33
+    const Result r = report(b);
+    EXPECT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.err.find("event " + std::to_string(i) +
+                         ": PFR_COMMAND tick 8589934642 out of "
+                         "sequence (the next command is tick 51)"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(slurp(out_ + "/index.html").find("done"), std::string::npos);
+}
+
 } // namespace

@@ -141,11 +141,9 @@ TEST_F(LogReaderThrows, EveryCutOfAClosedLogFreesWhatItRead) {
         for (const Event &e : events_) {
             boundary = boundary || e.offset == n;
         }
-        if (boundary) {
-            continue; // a cut between events is a shorter whole log
-        }
         SCOPED_TRACE(n);
-        expect_throws(log_.substr(0, n), "truncated at event");
+        // Between events: no PFR_RUN_END, the log's last event ("truncated after event N").
+        expect_throws(log_.substr(0, n), boundary ? "truncated after event" : "truncated at event");
         cuts++;
     }
     EXPECT_GT(cuts, 40);
@@ -237,6 +235,33 @@ TEST_F(LogReaderThrows, SkippedAndCutPartReadsFreeWhatTheyRead) {
     spit(p, log_.substr(0, events_[events_.size() / 2].offset + 30));
     const pfr::run::LogContents c = read_log(p);
     EXPECT_FALSE(c.complete);
+}
+
+// Finding 6: a command with a damaged tick (+2^33, out of sequence) is skipped and named, and
+// only its tick is missing (before, every later tick was); the end record cannot vouch for a log
+// with a gap, so the read does not compare it.
+TEST_F(LogReaderThrows, OutOfSequenceCommandLosesOnlyItsTick) {
+    const std::string intact = dir_ + "/intact-oos.lcmlog";
+    spit(intact, log_);
+    const pfr::run::LogContents whole = read_log(intact);
+    ASSERT_TRUE(whole.have_end);
+    EXPECT_EQ(whole.end.ticks, static_cast<int64_t>(whole.ticks));
+    EXPECT_EQ(whole.end.log_hash, static_cast<int64_t>(whole.log_hash));
+    EXPECT_EQ(whole.end.outcome, "done");
+    std::string b = log_;
+    const size_t i = nth("PFR_COMMAND", 50);
+    b[events_[i].data + 16 + 3] ^= 0x02;
+    const std::string p = dir_ + "/oos.lcmlog";
+    spit(p, b);
+    const pfr::run::LogContents c = read_log(p);
+    EXPECT_EQ(c.skipped_events, 1u);
+    EXPECT_NE(c.first_skipped.find("event " + std::to_string(i) + ": PFR_COMMAND tick"),
+              std::string::npos)
+        << c.first_skipped;
+    EXPECT_EQ(c.gap_ticks, 1u);
+    EXPECT_EQ(c.ticks, whole.ticks);
+    EXPECT_EQ(c.trace.samples.size(), whole.trace.samples.size() - 1);
+    EXPECT_EQ(c.final_state, "done");
 }
 
 } // namespace

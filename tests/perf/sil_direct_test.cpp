@@ -95,6 +95,7 @@ RunResult run_sil_encoded(Session &s) {
             mcu.deliver(HAL_CH_WAYPOINTS, PFR_CH_WAYPOINTS, c);
         }
     }
+    s.log_end(); // the end record, as every run log has since (issue 16)
     RunResult r;
     r.outcome = s.outcome();
     r.message = s.message();

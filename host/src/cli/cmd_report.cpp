@@ -42,8 +42,7 @@ pfr::run::LogContents read_one(std::string &path) {
     }
     if (log.skipped_events > 0) { // a damaged log: say what the report leaves out
         std::cerr << "pfr report: warning: " << log.skipped_events
-                  << " event(s) do not decode and were skipped (the first: " << log.first_skipped
-                  << ")\n";
+                  << " damaged event(s) skipped (the first: " << log.first_skipped << ")\n";
     }
     return log;
 }
@@ -59,6 +58,10 @@ nlohmann::json summary_of(const pfr::run::LogContents &log, const std::string &p
     pfr::run::RunMeta meta;
     meta.mode = log.info.mode;
     meta.outcome = log.final_state == "done" ? "done" : log.final_state;
+    if (log.have_end) { // the run's own word (since run_info_t version 3)
+        meta.outcome = log.end.outcome;
+        meta.message = log.end.message;
+    }
     meta.tolerance_mil = tolerance_mil;
     if (!log.complete) {
         meta.outcome = "interrupted";

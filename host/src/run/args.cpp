@@ -761,7 +761,7 @@ pfr::run_info_t make_run_info(const RunArgs &a, const RunSpec &spec, const std::
     pfr::run_info_t ri{};
     ri.utime = 0;
     ri.run_id = spec.run_id;
-    ri.version = 2; // 2: waypoints_q, path_in, options_json.kinematics
+    ri.version = 3; // 2: waypoints_q, path_in, options_json.kinematics; 3: PFR_RUN_END last
     ri.path = a.path;
     ri.mode = mode;
     ri.robot = spec.robot ? spec.robot->name : std::string("cartesian");

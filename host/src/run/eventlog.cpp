@@ -17,6 +17,7 @@
 #include "pfr/run/session.hpp"
 #include "pfr/drive_command_t.hpp"
 #include "pfr/plant_truth_t.hpp"
+#include "pfr/run_end_t.hpp"
 #include "pfr_channels.h"
 
 namespace pfr::run {
@@ -268,6 +269,36 @@ void check_run_info_layout(const std::vector<uint8_t> &d, const std::string &whe
     }
 }
 
+// Checks a PFR_RUN_END record's string lengths before the generated decoder takes them as given:
+// each in [1, what is left], and nothing after the last.
+void check_run_end_layout(const std::vector<uint8_t> &d, const std::string &where) {
+    const uint64_t n = d.size();
+    uint64_t pos = 8 + 8 + 4 + 8 + 8 + 8; // fingerprint, utime, run_id, ticks, both hashes
+    for (const char *field : {"outcome", "message"}) {
+        if (n < pos + 4) {
+            throw LogError(where + ": PFR_RUN_END ends before " + field);
+        }
+        const int32_t len = be_i32(d.data() + pos);
+        pos += 4;
+        if (len < 1 || static_cast<uint64_t>(len) > n - pos) {
+            throw LogError(where + ": PFR_RUN_END " + field + " length " + std::to_string(len) +
+                           " not in [1, " + std::to_string(n - pos) + "]");
+        }
+        pos += static_cast<uint64_t>(len);
+    }
+    if (pos != n) {
+        throw LogError(where + ": PFR_RUN_END has " + std::to_string(n - pos) +
+                       " bytes after its last field");
+    }
+}
+
+std::string hex64(int64_t v) {
+    char b[24];
+    std::snprintf(b, sizeof(b), "0x%016llx",
+                  static_cast<unsigned long long>(static_cast<uint64_t>(v)));
+    return b;
+}
+
 // The values of a decoded PFR_RUN_INFO that the report computes with.
 void check_run_info_values(const pfr::run_info_t &ri, const std::string &where) {
     const auto bad = [&where](const std::string &what) {
@@ -317,7 +348,11 @@ LogContents read_log(const std::string &path) {
     std::unique_ptr<kinematics::Kinematics> kin;
     pfr::drive_command_t pending{}; // the command for next_tick, waiting for its truth
     bool have_pending = false;
-    uint64_t pending_event = 0; // its event number
+    uint64_t pending_event = 0;         // its event number
+    std::vector<uint8_t> pending_bytes; // and its data, for the log hash
+    uint64_t log_hash = kCommandHashInit;
+    uint64_t end_event = 0;
+    std::vector<uint8_t> end_bytes;
     const auto where = [&path](uint64_t event) {
         return path + ": event " + std::to_string(event);
     };
@@ -386,6 +421,27 @@ LogContents read_log(const std::string &path) {
             } catch (const std::exception &) {
                 // No start in the log: the desired path is waypoints_in alone.
             }
+        } else if (ch == PFR_CH_RUN_END) {
+            if (out.have_end && ev.data == end_bytes) {
+                continue; // the same record again (HIL publishes it thrice for a recording)
+            }
+            if (!have_info || out.have_end) {
+                skip(ev.index, out.have_end ? "a second, different PFR_RUN_END"
+                                            : "PFR_RUN_END before PFR_RUN_INFO");
+                continue;
+            }
+            check_run_end_layout(ev.data, where(ev.index));
+            if (out.end.decode(data, 0, len) < 0) {
+                throw LogError(where(ev.index) + ": PFR_RUN_END does not decode");
+            }
+            if (out.end.run_id != out.info.run_id) {
+                throw LogError(where(ev.index) + ": PFR_RUN_END run_id " +
+                               std::to_string(out.end.run_id) + " is not the run's (" +
+                               std::to_string(out.info.run_id) + ")");
+            }
+            out.have_end = true;
+            end_event = ev.index;
+            end_bytes = ev.data;
         } else if (ch == PFR_CH_STATUS) {
             pfr::mcu_status_t ms{};
             if (ms.decode(data, 0, len) < 0) {
@@ -407,8 +463,15 @@ LogContents read_log(const std::string &path) {
             // A tick before next_tick: re-sent or stale (the plant applied the first one only).
             // A later one: a recording of the bus that lost messages skips ahead (gap_ticks).
             if (cmd.tick < next_tick || !have_info || cmd.run_id != out.info.run_id ||
-                (have_pending && cmd.tick <= pending.tick)) {
+                out.have_end || (have_pending && cmd.tick == pending.tick)) {
                 continue;
+            }
+            if (have_pending && cmd.tick < pending.tick) {
+                // The waiting command is ahead of the next one: its tick is damaged. Dropped and
+                // named; before, it took the place of every later command (all ticks lost).
+                skip(pending_event, "PFR_COMMAND tick " + std::to_string(pending.tick) +
+                                        " out of sequence (the next command is tick " +
+                                        std::to_string(cmd.tick) + ")");
             }
             // What sizes or indexes anything, against the run's own header.
             const int32_t nw = out.info.num_waypoints;
@@ -441,13 +504,14 @@ LogContents read_log(const std::string &path) {
             pending = cmd;
             have_pending = true;
             pending_event = ev.index;
+            pending_bytes = ev.data;
         } else if (ch == PFR_CH_TRUTH) {
             pfr::plant_truth_t t{};
             if (t.decode(data, 0, len) < 0) {
                 skip(ev.index, "PFR_TRUTH does not decode");
                 continue;
             }
-            if (!have_pending || t.tick != pending.tick) {
+            if (!have_pending || t.tick != pending.tick || out.have_end) {
                 continue;
             }
             if (t.num_joints < 0 || t.num_joints > kMaxJoints) {
@@ -473,6 +537,8 @@ LogContents read_log(const std::string &path) {
             out.gap_ticks += static_cast<uint64_t>(c.tick - next_tick);
             next_tick = c.tick;
             hash = command_hash_add(hash, c.volt);
+            log_hash = fnv1a_add(log_hash, pending_bytes.data(), pending_bytes.size());
+            log_hash = fnv1a_add(log_hash, ev.data.data(), ev.data.size());
             TraceSample s;
             s.tick = static_cast<uint64_t>(c.tick);
             s.t = t.t;
@@ -528,6 +594,26 @@ LogContents read_log(const std::string &path) {
     }
     out.ticks = static_cast<uint64_t>(next_tick);
     out.command_hash = hash;
+    out.log_hash = log_hash;
+    if (out.info.version >= 3 && !out.have_end && !part) {
+        // The plant writes PFR_RUN_END last, however the run ends, and then closes the log (and
+        // publishes it thrice on the bus, for a recording).
+        throw LogError(path + ": truncated after event " + std::to_string(out.events - 1) +
+                       ": no PFR_RUN_END, the last event of a whole run log (a cut copy, or a "
+                       "recording of the bus stopped early? renamed to NAME.part, `pfr report` "
+                       "reports what it holds as an interrupted run)");
+    }
+    // Every tick there and nothing else: what was logged is what the run applied.
+    if (out.have_end && out.gap_ticks == 0 && out.skipped_events == 0 &&
+        (out.end.ticks != static_cast<int64_t>(out.ticks) ||
+         out.end.command_hash != static_cast<int64_t>(out.command_hash) ||
+         out.end.log_hash != static_cast<int64_t>(out.log_hash))) {
+        throw LogError(where(end_event) + ": PFR_RUN_END: the run applied " +
+                       std::to_string(out.end.ticks) + " ticks (log hash " +
+                       hex64(out.end.log_hash) + "), the log holds " + std::to_string(out.ticks) +
+                       " (" + hex64(static_cast<int64_t>(out.log_hash)) +
+                       "): the log was altered after the run; its figures would not be the run's");
+    }
     return out;
 }
 

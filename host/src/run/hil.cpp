@@ -138,8 +138,8 @@ bool handshake(Link &link, const HilOptions &o, Send send, Ok ok) {
 RunResult run_hil_plant(Session &s, const HilOptions &o, HilStats *stats_out) {
     HilStats stats;
     Link link(s, o, stats);
-    // PFR_RUN_INFO first and PFR_TRUTH after every applied command, on the bus as in the log:
-    // an lcm-logger started before the run records a log pfr report reads.
+    // PFR_RUN_INFO first, PFR_TRUTH after every applied command and PFR_RUN_END last, on the bus
+    // as in the log: an lcm-logger started before the run records a log pfr report reads.
     struct Untap {
         Session &s;
         ~Untap() { s.set_tap({}); } // the tap refers to `link`, which ends with this function
@@ -149,7 +149,7 @@ RunResult run_hil_plant(Session &s, const HilOptions &o, HilStats *stats_out) {
             link.publish_raw(PFR_CH_RUN_INFO, o.run_info);
         }
         s.set_tap([&link](const std::string &ch, const std::vector<uint8_t> &b, int64_t) {
-            if (ch == PFR_CH_TRUTH) {
+            if (ch == PFR_CH_TRUTH || ch == PFR_CH_RUN_END) {
                 link.publish_raw(ch, b);
             }
         });
@@ -270,6 +270,15 @@ RunResult run_hil_plant(Session &s, const HilOptions &o, HilStats *stats_out) {
                !(link.have_status() && link.status().run_id == rid &&
                  link.status().ticks >= static_cast<int64_t>(s.tick()))) {
             link.pump(0.02);
+        }
+    }
+    // The end record, in the log and (the tap) on the bus; twice more on the bus, 10 ms apart: a
+    // recording that loses it reads as truncated.
+    const std::vector<uint8_t> end = s.log_end();
+    if (o.publish_truth) {
+        for (int i = 0; i < 2; i++) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+            link.publish_raw(PFR_CH_RUN_END, end);
         }
     }
     const RunResult r = result_of(s, run_s);

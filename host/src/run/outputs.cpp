@@ -246,6 +246,11 @@ nlohmann::json verdict(const LogContents &log, const RunMeta &meta,
                            " mil; this does not fail the run: the criterion is the error at "
                            "waypoint advances");
     }
+    if (log.skipped_events > 0) {
+        warnings.push_back(std::to_string(log.skipped_events) +
+                           " event(s) of the log were skipped as damaged (the first: " +
+                           log.first_skipped + "): the figures leave them out");
+    }
     if (log.gap_ticks > 0) {
         warnings.push_back("the log misses " + std::to_string(log.gap_ticks) +
                            " ticks' command or truth (a recording of the bus that lost messages): "
@@ -382,6 +387,10 @@ nlohmann::json make_summary(const LogContents &log, const RunMeta &meta) {
     j["log_events"] = log.events;
     if (log.gap_ticks > 0) {
         j["log_gap_ticks"] = log.gap_ticks; // a lossy recording: see LogContents::gap_ticks
+    }
+    if (log.skipped_events > 0) {
+        j["log_skipped_events"] = log.skipped_events; // damaged events: LogContents
+        j["log_first_skipped"] = log.first_skipped;
     }
     j["config"] = cfg;
     return j;

@@ -17,6 +17,7 @@
 #include "pfr/common/fixq.hpp"
 #include "pfr/path/retime.hpp"
 #include "pfr/plant_truth_t.hpp"
+#include "pfr/run_end_t.hpp"
 #include "pfr_channels.h"
 
 extern "C" {
@@ -430,6 +431,21 @@ bool Session::on_command(const pfr::drive_command_t &cmd) {
     return true;
 }
 
+std::vector<uint8_t> Session::log_end() {
+    pfr::run_end_t e{};
+    e.utime = sim_utime();
+    e.run_id = spec_.run_id;
+    e.ticks = static_cast<int64_t>(tick_);
+    e.command_hash = static_cast<int64_t>(hash_);
+    e.log_hash = static_cast<int64_t>(log_hash_);
+    e.outcome = to_string(outcome_);
+    e.message = message_;
+    std::vector<uint8_t> b;
+    encode(e, b);
+    emit(PFR_CH_RUN_END, b);
+    return b;
+}
+
 void Session::record(const pfr::drive_command_t &cmd) {
     const Eigen::Vector3d tip = kin_->to_tip(state_.theta);
     const Eigen::Vector3d tipv = kin_->tip_velocity(state_.theta, state_.omega);
@@ -447,7 +463,13 @@ void Session::record(const pfr::drive_command_t &cmd) {
             tr.tip_pos[j] = tip[j];
             tr.tip_vel[j] = tipv[j];
         }
-        log(PFR_CH_TRUTH, tr);
+        // The applied command's bytes as logged (the port logged this same message), then its
+        // truth's: what a reader pairs up, so PFR_RUN_END's log_hash checks every tick.
+        encode(cmd, scratch_);
+        log_hash_ = fnv1a_add(log_hash_, scratch_.data(), scratch_.size());
+        encode(tr, scratch_);
+        log_hash_ = fnv1a_add(log_hash_, scratch_.data(), scratch_.size());
+        emit(PFR_CH_TRUTH, scratch_);
     }
     // trace_stride_ is a power of two (it only ever doubles), so the mask is the modulo.
     if ((tick_ & (trace_stride_ - 1u)) != 0) {

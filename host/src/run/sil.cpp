@@ -169,6 +169,7 @@ RunResult run_sil(Session &s, const std::function<void(const pfr::drive_command_
             mcu.deliver(HAL_CH_WAYPOINTS, PFR_CH_WAYPOINTS, c);
         }
     }
+    s.log_end();
     return result_of(s,
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 }

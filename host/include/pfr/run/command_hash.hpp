@@ -3,6 +3,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
 namespace pfr::run {
@@ -18,6 +19,15 @@ inline uint64_t command_hash_add(uint64_t h, const int32_t volt[3]) {
         h = (h ^ ((u >> 8) & 0xFFu)) * prime;
         h = (h ^ ((u >> 16) & 0xFFu)) * prime;
         h = (h ^ (u >> 24)) * prime;
+    }
+    return h;
+}
+
+// Folds n bytes into h (FNV-1a 64): run_end_t's log_hash.
+inline uint64_t fnv1a_add(uint64_t h, const uint8_t *p, size_t n) {
+    constexpr uint64_t prime = 1099511628211ull;
+    for (size_t i = 0; i < n; i++) {
+        h = (h ^ p[i]) * prime;
     }
     return h;
 }

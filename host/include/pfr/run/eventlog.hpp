@@ -10,6 +10,7 @@
 
 #include "pfr/mcu_status_t.hpp"
 #include "pfr/run/trace.hpp"
+#include "pfr/run_end_t.hpp"
 #include "pfr/run_info_t.hpp"
 
 namespace pfr::run {
@@ -61,6 +62,12 @@ struct LogContents {
     // ("LOG: event N: PFR_COMMAND does not decode").
     uint64_t skipped_events = 0;
     std::string first_skipped;
+    // PFR_RUN_END, the last event of a log of version 3 on: the run's ticks, command hash, log
+    // hash and outcome. When every tick is there and no event was skipped, read_log checks the
+    // log against it (a mismatch is a LogError: the log was altered).
+    bool have_end = false;
+    pfr::run_end_t end{};
+    uint64_t log_hash = 0; // FNV-1a 64 over each applied command's and truth's bytes
 };
 
 // The MCU's sequencer state as the log and summary name it: idle, running, done, fault ("?").
@@ -77,9 +84,12 @@ const char *mcu_state_name(int state);
 // num_waypoints <= 10^7 and equal to the waypoints it holds) and after (tick_s, ro, waypoints
 // finite); every command's done_first/done_count/wp_index/num_joints against its num_waypoints,
 // at most num_waypoints completions in all; a second run-info record (two runs in one log) is
-// refused. Events are numbered from 0 in file order (EventLogWriter's event number); a
-// violation throws LogError naming the event and the field. Nothing is allocated by a number
-// from the file beyond what the file's size holds.
+// refused. A log of version 3 on ends with PFR_RUN_END: a closed log without it is "truncated
+// after event N" (a recording of the bus too), and a whole log (no gap, no
+// skipped event) must hold exactly the ticks, command hash and log hash it records. An
+// out-of-sequence command (a damaged tick) is skipped and named. Events are numbered from 0 in file
+// order (EventLogWriter's event number); a violation throws LogError naming the event and the
+// field. Nothing is allocated by a number from the file beyond what the file's size holds.
 LogContents read_log(const std::string &path);
 
 } // namespace pfr::run

@@ -105,16 +105,15 @@ class Session {
     // Record a message in the run log (the callers pass what they send and receive).
     template <typename Msg> void log(const std::string &channel, const Msg &m) {
         if (sink_ || tap_) {
-            std::vector<uint8_t> b(static_cast<size_t>(m.getEncodedSize()));
-            m.encode(b.data(), 0, static_cast<int>(b.size()));
-            if (sink_) {
-                sink_(channel, b, sim_utime());
-            }
-            if (tap_) {
-                tap_(channel, b, sim_utime());
-            }
+            std::vector<uint8_t> b;
+            encode(m, b);
+            emit(channel, b);
         }
     }
+    // The log's last event, PFR_RUN_END (run_end_t): ticks, the command hash, the log hash and
+    // the outcome. run_sil and run_hil_plant write it when the run ends, however it ends.
+    // Returns its encoding (HIL publishes it again).
+    std::vector<uint8_t> log_end();
 
     void on_status(const pfr::mcu_status_t &st);
     // Returns true when the command was for the current tick and was applied (the plant moved
@@ -147,8 +146,24 @@ class Session {
     Vec3 peak_joint_error_rad() const;
     uint32_t underrun_ticks() const { return underruns_; }
 
+    // FNV-1a 64 over the encoded bytes of each applied command and its truth (run_end_t), while
+    // a sink or tap takes the messages.
+    uint64_t log_hash() const { return log_hash_; }
+
   private:
     void record(const pfr::drive_command_t &cmd);
+    template <typename Msg> static void encode(const Msg &m, std::vector<uint8_t> &b) {
+        b.resize(static_cast<size_t>(m.getEncodedSize()));
+        m.encode(b.data(), 0, static_cast<int>(b.size()));
+    }
+    void emit(const std::string &channel, const std::vector<uint8_t> &b) {
+        if (sink_) {
+            sink_(channel, b, sim_utime());
+        }
+        if (tap_) {
+            tap_(channel, b, sim_utime());
+        }
+    }
 
     RunSpec spec_;
     std::unique_ptr<kinematics::Kinematics> kin_;
@@ -167,6 +182,8 @@ class Session {
     uint64_t settle_ticks_;
     uint32_t next_done_ = 0;
     uint64_t hash_ = kCommandHashInit;
+    uint64_t log_hash_ = kCommandHashInit;
+    std::vector<uint8_t> scratch_; // record()'s encodings, reused
     uint64_t stale_ = 0;
     uint32_t underruns_ = 0;
     double completion_s_ = -1.0;
