@@ -246,3 +246,22 @@ TEST(PathCli, ArticulatedJointsJson) {
     EXPECT_NE(bad.err.find("waypoint 168"), std::string::npos) << bad.err;
     EXPECT_EQ(pfr("path linear-3 --robot articulated --no-keep-out").status, 0);
 }
+
+// Issue 16 finding 9: a file's control bytes (here ESC sequences that clear the screen and colour
+// it, and a bell) reached the terminal as they were, in the messages that quote them. Written
+// \xNN now; the message still names the file, line and key.
+TEST(PathCli, ControlBytesFromAFileAreEscapedInMessages) {
+    const fs::path f = scratch("esc.toml");
+    {
+        std::ofstream o(f);
+        o << "[[segment]]\nkind = \"expl\\u001b[2J\\u0007icit\"\n";
+    }
+    const CliRun r = pfr("path '" + f.string() + "'");
+    fs::remove(f);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_EQ(r.err.find('\x1b'), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find('\x07'), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(":2: segment[1].kind: unknown segment kind 'expl\\x1b[2J\\x07icit'"),
+              std::string::npos)
+        << r.err;
+}

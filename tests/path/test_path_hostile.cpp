@@ -26,6 +26,17 @@ pp::PathError parse_error(const std::string &text) {
     return pp::PathError("", 0, "", "");
 }
 
+// The PathError of generating the path of `text` (expressions are compiled there).
+pp::PathError generate_error(const std::string &text) {
+    try {
+        (void)pp::generate(pp::parse_spec(text, "hostile.toml"));
+    } catch (const pp::PathError &e) {
+        return e;
+    }
+    ADD_FAILURE() << "no error";
+    return pp::PathError("", 0, "", "");
+}
+
 double constant(const pp::PathSpec &s, const std::string &name) {
     for (const auto &[n, v] : s.constants) {
         if (n == name) {
@@ -180,4 +191,28 @@ TEST(PathHostile, ManyConstantsManySegments) {
     EXPECT_DOUBLE_EQ(s.segments[150].to.y(), 0.1999);
     const pp::Path p = pp::generate(s);
     EXPECT_GT(p.points(), 200u);
+}
+
+// Issue 16 finding 9: "Expression too long" quoted the whole expression, up to 1.2 MB in one
+// message. A long expression is quoted by an excerpt around the error and its length.
+TEST(PathHostile, LongExpressionIsQuotedByAnExcerpt) {
+    std::string y;
+    for (int i = 0; i < 600000; i++) {
+        y += "x+";
+    }
+    y += "1";
+    const pp::PathError e = generate_error("[[segment]]\nkind = \"explicit\"\nx = [0, 1]\ny = \"" +
+                                           y + "\"\nz = \"0\"\n");
+    EXPECT_EQ(e.line(), 4);
+    EXPECT_EQ(e.key(), "segment[1].y");
+    EXPECT_LT(e.message().size(), 200u) << e.message().substr(0, 300);
+    EXPECT_NE(e.message().find("(1200001 characters)"), std::string::npos) << e.message();
+    // An error far into a long expression: the excerpt is where the error is.
+    const std::string deep = y.substr(0, 2000) + "x=1";
+    const pp::PathError d = generate_error("[[segment]]\nkind = \"explicit\"\nx = [0, 1]\ny = \"" +
+                                           deep + "\"\nz = \"0\"\n");
+    EXPECT_NE(d.message().find("at character 2002"), std::string::npos) << d.message();
+    EXPECT_NE(d.message().find("of \"...+x+x"), std::string::npos) << d.message();
+    EXPECT_NE(d.message().find("+x+x=1\" (2003 characters) (use == to compare)"), std::string::npos)
+        << d.message();
 }

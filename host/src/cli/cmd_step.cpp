@@ -13,6 +13,7 @@
 
 #include "pfr/run/args.hpp"
 #include "pfr/run/steps.hpp"
+#include "pfr/common/text.hpp"
 
 #include <sstream>
 
@@ -206,7 +207,7 @@ const bool registered_step = pfr::cli::add_command("step", [](CLI::App &app) {
                     try {
                         pfr::run::write_step_profiles_figure(axis, a->size, th, pt, a->figure);
                     } catch (const std::runtime_error &e) {
-                        std::cerr << "pfr step: " << e.what() << "\n";
+                        std::cerr << "pfr step: " << pfr::printable(e.what()) << "\n";
                         return pfr::cli::kFailed;
                     }
                 }

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include "pfr/common/text.hpp"
 
 namespace pfr::cli {
 namespace {
@@ -40,10 +41,10 @@ int main(int argc, char **argv) {
             return actions.at(sub->get_name())();
         }
     } catch (const BadInput &e) {
-        std::cerr << "pfr: " << e.what() << "\n";
+        std::cerr << "pfr: " << pfr::printable(e.what()) << "\n";
         return kBadInput;
     } catch (const std::exception &e) {
-        std::cerr << "pfr: error: " << e.what() << "\n";
+        std::cerr << "pfr: error: " << pfr::printable(e.what()) << "\n";
         return kFailed;
     }
     return kFailed;

@@ -10,6 +10,7 @@
 #include "pfr/run/process.hpp"
 #include "pfr/run/eventlog.hpp"
 #include "pfr/run/outputs.hpp"
+#include "pfr/common/text.hpp"
 
 int main(int argc, char **argv) {
     pfr::run::RunArgs a;
@@ -42,7 +43,7 @@ int main(int argc, char **argv) {
         hil = pfr::run::make_hil_options(a);
         pfr::run::prepare_output_dir(a.out);
     } catch (const std::exception &e) {
-        std::cerr << "pfr-plant: " << e.what() << "\n";
+        std::cerr << "pfr-plant: " << pfr::printable(e.what()) << "\n";
         return 2;
     }
     hil.progress = progress;
@@ -81,7 +82,7 @@ int main(int argc, char **argv) {
             return 1;
         }
     } catch (const std::exception &e) {
-        std::cerr << "pfr-plant: " << e.what() << "\n";
+        std::cerr << "pfr-plant: " << pfr::printable(e.what()) << "\n";
         return 1;
     }
     return 0;

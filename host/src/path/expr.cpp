@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 #include <unordered_set>
+#include "pfr/common/text.hpp"
 
 namespace pfr::path::detail {
 namespace {
@@ -221,7 +222,7 @@ std::string strip_position(const std::string &msg) {
     if (pos > 0) {
         msg += " at character " + std::to_string(pos);
     }
-    msg += " of \"" + text + "\"";
+    msg += " of " + quoted_excerpt(text, pos > 0 ? static_cast<std::size_t>(pos) : 0);
     throw PathError(o.file, o.line, o.key, msg, pos);
 }
 
@@ -251,7 +252,7 @@ Expr::Expr(std::string text, const Variables &vars, const Constants &constants, 
     if (eq != std::string::npos) {
         throw PathError(origin_.file, origin_.line, origin_.key,
                         "assignment '=' is not allowed at character " + std::to_string(eq + 1) +
-                            " of \"" + text_ + "\" (use == to compare)",
+                            " of " + quoted_excerpt(text_, eq + 1) + " (use == to compare)",
                         static_cast<int>(eq + 1));
     }
     try {
@@ -264,7 +265,7 @@ Expr::Expr(std::string text, const Variables &vars, const Constants &constants, 
     if (parser_.GetNumResults() != 1) {
         throw PathError(origin_.file, origin_.line, origin_.key,
                         "expected one value, got " + std::to_string(parser_.GetNumResults()) +
-                            " (comma-separated) in \"" + text_ + "\"");
+                            " (comma-separated) in " + quoted_excerpt(text_));
     }
 }
 

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "pfr/common/atomic_write.hpp"
+#include "pfr/common/text.hpp"
 #include "pil.hpp"
 
 namespace {
@@ -173,10 +174,10 @@ int main(int argc, char **argv) {
             port = std::move(q);
         }
     } catch (const std::invalid_argument &e) {
-        std::cerr << "pfr-pil: " << e.what() << "\n";
+        std::cerr << "pfr-pil: " << pfr::printable(e.what()) << "\n";
         return 2;
     } catch (const std::exception &e) {
-        std::cerr << "pfr-pil: " << e.what() << "\n";
+        std::cerr << "pfr-pil: " << pfr::printable(e.what()) << "\n";
         return 1;
     }
     pfr::pil::BridgeOptions opt;
@@ -197,7 +198,7 @@ int main(int argc, char **argv) {
             rc = 1;
         }
     } catch (const std::exception &e) {
-        std::cerr << "pfr-pil: " << e.what() << "\n";
+        std::cerr << "pfr-pil: " << pfr::printable(e.what()) << "\n";
         rc = 1;
     }
     port.reset(); // QEMU stopped and reaped before we say we are done
@@ -208,7 +209,7 @@ int main(int argc, char **argv) {
             try {
                 pfr::io::write_file_atomic(stats_file, j.dump(2) + "\n", ".part");
             } catch (const pfr::io::WriteError &e) {
-                std::cerr << "pfr-pil: " << e.what() << "\n";
+                std::cerr << "pfr-pil: " << pfr::printable(e.what()) << "\n";
                 rc = 1;
             }
         }
