@@ -75,10 +75,13 @@ fuzz: fuzz-build
 # there but for SAN_SKIP_LABEL, the tests that run pfr under `prlimit --as` (an ASan program
 # cannot start under an address-space limit: its shadow memory is ~15 TiB;
 # test_hostile_log_reader reads the same corruptions in-process instead), and SAN_SKIP (a ctest
-# -E regex, empty by default). SAN_CTEST_ARGS: more ctest arguments (e.g. -R RunHil).
+# -E regex): the articulated arm's three SIL = HIL agreement runs (70-134 k ticks each; the
+# sanitized pfr-plant, ~7x slower, once paused past pfr-mcu's 200 ms watchdog at tick 74511 of
+# 133632 and the run ended in a watchdog fault; make test runs them unsanitized, and the
+# articulated arm runs sanitized in SIL and in PilRun). SAN_CTEST_ARGS: more ctest arguments.
 SAN_BUILD ?= $(BUILD)/asan
 SAN_SKIP_LABEL ?= address-space-limit
-SAN_SKIP ?=
+SAN_SKIP ?= RunHilAgreement\..*/artic_
 SAN_CTEST_ARGS ?=
 SAN_ENV = ASAN_OPTIONS=detect_leaks=1:check_initialization_order=1:strict_init_order=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
