@@ -3,7 +3,7 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=RelWithDebInfo
-.PHONY: all deps build firmware test bench demo pil-demo format clean fuzz-build fuzz-smoke fuzz
+.PHONY: all deps build firmware test bench demo pil-demo format clean fuzz-build fuzz-smoke fuzz coverage
 
 all: build
 
@@ -115,3 +115,39 @@ qemu: firmware
 
 gdb: firmware
 	gdb-multiarch $(BUILD)/arm/$(IMAGE).elf -ex 'target remote localhost:$(GDB_PORT)'
+
+# Branch coverage of the firmware (issue 16): gcc --coverage at -O0 on the firmware C
+# (-DPFR_COVERAGE=ON, cmake/pfr.cmake) in $(COV_BUILD), the whole suite but for COV_SKIP (the
+# board and PIL tests, board.*, Pil* and LinkBoard.*: they run the Cortex-M3 images under QEMU,
+# which write no gcov data; and bench.smoke, which runs the PIL benchmark), then gcovr over
+# firmware/core and firmware/app:
+# the per-file branch table and the totals (lines, functions, branches) on stdout and in
+# $(COV_BUILD)/coverage.txt, $(COV_BUILD)/coverage.json (gcovr --json-summary; tools/bench.sh
+# reports its branch_percent as fw_branch_coverage) and the annotated sources in
+# $(COV_BUILD)/coverage-html/index.html. Branches marked GCOVR_EXCL_BR_* in the firmware are
+# the unreachable ones, each with its reason. COV_CTEST_ARGS: more ctest arguments (e.g.
+# -R '^Fw', the firmware tests alone, which tools/bench.sh runs).
+COV_BUILD ?= $(BUILD)/coverage
+COV_SKIP ?= ^(board\.|Pil|LinkBoard\.|bench\.smoke$$)
+COV_CTEST_ARGS ?=
+COV_GCOVR = gcovr --root $(CURDIR) --filter '$(CURDIR)/firmware/(core|app)/' \
+  --exclude-unreachable-branches --exclude-throw-branches $(COV_BUILD)
+.PHONY: coverage
+
+$(COV_BUILD)/build.ninja: | deps
+	cmake -S . -B $(COV_BUILD) -G Ninja $(CMAKE_FLAGS) -DPFR_COVERAGE=ON
+
+coverage: deps $(COV_BUILD)/build.ninja
+	cmake --build $(COV_BUILD) -j $(JOBS)
+	find $(COV_BUILD) -name '*.gcda' -delete
+	mkdir -p $(COV_BUILD)/coverage-html
+	@# A failed test fails the target, after the report of what ran (timing tests can fail on a
+	@# loaded machine; the figures are then a lower bound).
+	rc=0; ctest --test-dir $(COV_BUILD) --output-on-failure -j $(JOBS) -E '$(COV_SKIP)' \
+	  $(COV_CTEST_ARGS) || rc=$$?; \
+	$(COV_GCOVR) --branches --txt $(COV_BUILD)/coverage-table.txt --print-summary \
+	  --json-summary $(COV_BUILD)/coverage.json --json-summary-pretty \
+	  --html-details $(COV_BUILD)/coverage-html/index.html >$(COV_BUILD)/coverage-summary.txt && \
+	cat $(COV_BUILD)/coverage-table.txt $(COV_BUILD)/coverage-summary.txt >$(COV_BUILD)/coverage.txt && \
+	cat $(COV_BUILD)/coverage.txt || exit 1; \
+	[ $$rc -eq 0 ] || { echo "make coverage: tests failed (above): the figures count those that ran" >&2; exit $$rc; }

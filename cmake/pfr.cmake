@@ -41,8 +41,52 @@ foreach(_f ${PFR_SANITIZE_FLAGS})
   string(APPEND PFR_PC_SANITIZE_LIBS " ${_f}")
 endforeach()
 
+# Branch coverage of the firmware (PFR_COVERAGE, `make coverage`): every C target handed to
+# pfr_c_target (firmware/core, app, link, the pfr-mcu and SIL ports, and the private copies of
+# the core the firmware tests compile, e.g. tests/firmware's pfr_fwt_core_ubsan) is compiled with
+# gcc's --coverage at -O0 (after the build type's -O2, so the last -O wins: the branches gcov
+# counts are the source's, not the optimiser's; the host C++ keeps its build type, so the suite
+# runs at its usual speed). --coverage links libgcov: on every native link (a C++ test or program
+# linking an instrumented object or library), on the static libraries' INTERFACE (an outside
+# consumer of the installed pfr::fw_core, tests/package) and in pfr_fw_core.pc's Libs. The .gcda
+# files go beside the objects (absolute paths), also from the processes the tests start
+# (pfr-mcu in HIL, see tests/fw_app). Never on the Cortex-M build.
+option(PFR_COVERAGE "gcov branch coverage (--coverage -O0) of the firmware C (make coverage)" OFF)
+set(PFR_COVERAGE_FLAGS)
+if(PFR_COVERAGE)
+  if(CMAKE_CROSSCOMPILING)
+    message(WARNING "PFR_COVERAGE is ignored in a cross build (no gcov on the board)")
+  elseif(NOT CMAKE_C_COMPILER_ID STREQUAL "GNU")
+    message(FATAL_ERROR "PFR_COVERAGE needs gcc (gcov and gcovr); the C compiler is ${CMAKE_C_COMPILER_ID}")
+  else()
+    set(PFR_COVERAGE_FLAGS --coverage)
+    add_link_options(--coverage)
+    string(APPEND PFR_PC_SANITIZE_LIBS " --coverage")
+  endif()
+endif()
+
 function(pfr_c_target tgt)
   target_compile_options(${tgt} PRIVATE ${PFR_C_WARNINGS})
+  if(PFR_COVERAGE_FLAGS) # PFR_COVERAGE above
+    target_compile_options(${tgt} PRIVATE ${PFR_COVERAGE_FLAGS} -O0)
+    # No sanitizer in the instrumented C, whatever the target adds after this call (as
+    # tests/firmware's UBSan core does): each UBSan check is a branch to gcov, one never taken
+    # (a shift's range, a signed overflow) on nearly every line, so the figure would be the
+    # checks', not the source's. A source's options come after its target's on the command line.
+    get_target_property(_csrcs ${tgt} SOURCES)
+    set_property(SOURCE ${_csrcs} TARGET_DIRECTORY ${tgt} APPEND PROPERTY COMPILE_OPTIONS
+                 -fno-sanitize=all)
+    get_target_property(_ctype ${tgt} TYPE)
+    if(_ctype STREQUAL "STATIC_LIBRARY" OR _ctype STREQUAL "OBJECT_LIBRARY")
+      target_link_options(${tgt} INTERFACE ${PFR_COVERAGE_FLAGS})
+    endif()
+    # The libraries run in threads (SIL in a sweep's workers): their counters are updated
+    # atomically, or racing increments leave arcs gcov cannot reconcile (negative branch counts,
+    # which stop gcovr). The tests' private copies of the core run in one thread: plain updates.
+    if(_ctype STREQUAL "STATIC_LIBRARY")
+      target_compile_options(${tgt} PRIVATE -fprofile-update=atomic)
+    endif()
+  endif()
   # A sanitized static library needs the sanitizer runtimes wherever it is linked: also outside
   # this project (the installed pfr::fw_core's INTERFACE_LINK_OPTIONS).
   get_target_property(_type ${tgt} TYPE)

@@ -54,4 +54,25 @@ step "PIL lock-step ($pil_path) and ctl_tick on the Cortex-M3 under QEMU -icount
 "$bin/pfr-bench-merge" sil="$tmp/sil.json" plant="$tmp/plant.json" path="$tmp/path.json" \
   report="$tmp/report.json" lcm="$tmp/lcm.json" sweep="$tmp/sweep.json" --hil-summary "$tmp/hil/summary.json" \
   --pil-summary "$tmp/pil/summary.json" >"$out"
+# fw_branch_coverage: the branch percentage of firmware/core + firmware/app (gcovr, as `make
+# coverage` reports it) from the firmware tests (^Fw: FwBranch*, FwAppBranch* and the others),
+# run again in the coverage build BUILD/coverage as it was last built (`make coverage` builds
+# it; its full-suite counters are replaced by these). null, with a line on stderr, without it.
+step "firmware branch coverage (the ^Fw tests in $build/coverage)"
+cov=$build/coverage
+fw_cov=null
+if [ -f "$cov/build.ninja" ] && command -v gcovr >/dev/null; then
+  find "$cov" -name '*.gcda' -delete
+  if ctest --test-dir "$cov" -R '^Fw' --output-on-failure >&2; then
+    gcovr --root "$root" --filter "$root/firmware/(core|app)/" --exclude-unreachable-branches \
+      --exclude-throw-branches --json-summary "$tmp/coverage.json" "$cov" >&2
+    fw_cov=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["branch_percent"])' \
+      "$tmp/coverage.json")
+  else
+    echo "bench: fw_branch_coverage: null (a ^Fw test failed in $cov)" >&2
+  fi
+else
+  echo "bench: fw_branch_coverage: null (no $cov/build.ninja or no gcovr: run make coverage first)" >&2
+fi
+sed -i "1s/^{\$/{\n  \"fw_branch_coverage\": $fw_cov,/" "$out"
 cat "$out"

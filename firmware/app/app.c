@@ -243,14 +243,16 @@ app_watchdog_t app_poll_watchdog(app_t *a, uint32_t now_us, pfr_mcu_status_t *st
 /* Encode-and-send helpers, into the app's own buffer (so several apps can run in one process). */
 static void send_status(app_t *a, const pfr_mcu_status_t *st) {
     const int n = pfr_mcu_status_t_encode(a->tx_buf, 0, (int)sizeof(a->tx_buf), st);
-    if (n > 0) {
+    /* Defensive: an encoding fails only in a buffer too small, and tx_buf holds the largest
+     * message (481 B), so n > 0 is never false (make coverage does not count it). */
+    if (n > 0) { /* GCOVR_EXCL_BR_LINE */
         (void)hal_send(HAL_CH_STATUS, a->tx_buf, (uint32_t)n);
     }
 }
 
 static void send_command(app_t *a, const pfr_drive_command_t *cmd) {
     const int n = pfr_drive_command_t_encode(a->tx_buf, 0, (int)sizeof(a->tx_buf), cmd);
-    if (n > 0) {
+    if (n > 0) { /* GCOVR_EXCL_BR_LINE: never false, as in send_status */
         (void)hal_send(HAL_CH_COMMAND, a->tx_buf, (uint32_t)n);
     }
 }

@@ -12,6 +12,9 @@ typedef struct {
 
 uint32_t selftest_fix(void) {
     uint32_t bad = 0;
+    /* Branch coverage (make coverage): each "!= want ? 1 : 0" below is the self-check's failure
+     * path, taken only when the fixed-point code itself is wrong (a miscompile, a broken port):
+     * no test reaches it with fix.c as it is, so these are not counted. GCOVR_EXCL_BR_START */
     /* Products and quotients worked out by hand: raw = value * 65536. */
     static const fix_case_t mul[] = {
         {3 * Q16_ONE, 2 * Q16_ONE, 6 * Q16_ONE},   /* 3 * 2 = 6 */
@@ -40,6 +43,7 @@ uint32_t selftest_fix(void) {
     /* floor(sqrt(2^64 - 1)) = 2^32 - 1; 10^6 * 10^6 / 7 = 142857142857.14 -> 142857142857. */
     bad += (fix_isqrt64(UINT64_MAX) != UINT32_MAX) ? 1u : 0u;
     bad += (fix_muldiv_u64(1000000u, 1000000u, 7u) != 142857142857u) ? 1u : 0u;
+    /* GCOVR_EXCL_BR_STOP */
     return bad;
 }
 
@@ -58,7 +62,8 @@ uint32_t selftest_ctl_hash(uint32_t *ticks_run) {
     ctl_config_t cfg;
     ctl_config_default(&cfg);
     const q16_t zero[CTL_MAX_JOINTS] = {0};
-    if (ctl_init(&c, &cfg, zero) != CTL_OK) {
+    /* The defaults are valid: never true (a guard; make coverage does not count it). */
+    if (ctl_init(&c, &cfg, zero) != CTL_OK) { /* GCOVR_EXCL_BR_LINE */
         *ticks_run = 0;
         return 0;
     }
@@ -85,7 +90,9 @@ uint32_t selftest_ctl_hash(uint32_t *ticks_run) {
     ctl_output_t out;
     uint32_t h = 2166136261u;
     uint32_t t = 0;
-    for (; t < 40000u; t++) {
+    /* The scenario is DONE after 1028 ticks: the loop always ends at the break below, never at
+     * the 40000-tick cap, and the result is always h (make coverage counts neither). */
+    for (; t < 40000u; t++) { /* GCOVR_EXCL_BR_LINE */
         ctl_tick(&c, &in, &out);
         for (uint32_t j = 0; j < cfg.num_joints; j++) {
             h = fnv1a_q16(h, out.volt[j]);
@@ -100,5 +107,5 @@ uint32_t selftest_ctl_hash(uint32_t *ticks_run) {
         }
     }
     *ticks_run = t;
-    return (out.state == (uint32_t)SEQ_DONE) ? h : 0u;
+    return (out.state == (uint32_t)SEQ_DONE) ? h : 0u; /* GCOVR_EXCL_BR_LINE (above) */
 }

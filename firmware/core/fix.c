@@ -91,11 +91,14 @@ uint32_t fix_isqrt64_fast(uint64_t v) {
     }
     r -= (r * r > m) ? 1u : 0u;
     r += ((r + 1u) * (r + 1u) <= m) ? 1u : 0u;
+    /* Branch coverage (make coverage): r * r > m and (r + 1)^2 <= m are true for no input tried, so
+     * this defensive fallback is excluded from the count. GCOVR_EXCL_BR_START */
     if (r * r > m || (r < 0xFFFFFFFFu && (r + 1u) * (r + 1u) <= m)) {
         /* Not reached for any input tried (every |E| << 32 of servo_drive, every normalised top
          * word with low word 0 and 2^32 - 1, 2e8 random): here so the result is always exact. */
         return fix_isqrt64(v);
     }
+    /* GCOVR_EXCL_BR_STOP */
     return (uint32_t)(r >> (sh >> 1));
 }
 

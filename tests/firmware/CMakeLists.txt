@@ -28,3 +28,5 @@ pfr_gtest(fw_sat_decision_test SOURCES sat_decision_test.cpp LIBS pfr_fwt_core_u
 # The PTOS profile: X' and V vs the double law within derived bounds, ranges, KM scheduling, a
 # double-integrator closed loop, the RAMP rate feed.
 pfr_gtest(fw_ptos_test SOURCES ptos_test.cpp LIBS pfr_fwt_core_ubsan)
+# Issue 16 (make coverage): every branch of firmware/core, fix.h's inline functions too, asserted.
+pfr_gtest(fw_branch_core_test SOURCES branch_core_test.cpp LIBS pfr_fwt_core_ubsan)
