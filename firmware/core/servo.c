@@ -189,9 +189,9 @@ bool servo_consts_init(servo_consts_t *k, const servo_params_t *p, const ctl_con
 /* PTOS's KM-dependent constants ("PTOS" below), truncated (the divisions floor). With
  * a = KM*VSAT: x1 = km_raw*vsat_raw * 2^16 / omega_raw = (a/omega) * 2^32 (km_raw*vsat_raw <
  * 2^49.5, x1 < 2^49.5 as omega >= 1); yl = x1 / omega_raw = (a/omega^2) in q16; voff = (a/omega)*h
- * = (x1 >> 16) * h_raw >> 16 < 2^33.6 * 2^15.5: int64, then saturated; K2' = omega/(KM*h) =
- * omega_raw * 2^16 / (KM*h)_raw, saturated (a gain beyond 32767 V per rad/s only at KM*h < 0.061
- * with omega = 2000). */
+ * = (x1 >> 16) * h_raw >> 16 < 2^33.6 * 2^15.5: int64, kept unsaturated (ptos_v); K2' =
+ * omega/(KM*h) = omega_raw * 2^16 / (KM*h)_raw, saturated (a gain beyond 32767 V per rad/s only at
+ * KM*h < 0.061 with omega = 2000). */
 static void ptos_of(servo_t *s, const servo_consts_t *k) {
     if (k->profile != (uint32_t)SERVO_PROFILE_PTOS) {
         s->p_yl = 0;
@@ -203,7 +203,7 @@ static void ptos_of(servo_t *s, const servo_consts_t *k) {
     const uint64_t x1 = fix_muldiv_u64((uint64_t)(uint32_t)s->km * (uint32_t)k->vsat, 65536u, om);
     const uint64_t yl = fix_muldiv_u64(x1, 1u, om);
     s->p_yl = yl > (uint64_t)Q16_MAX ? Q16_MAX : (q16_t)yl;
-    s->p_voff = q16_sat64(fix_rshift_round((int64_t)(x1 >> 16) * k->h, 16u));
+    s->p_voff = fix_rshift_round((int64_t)(x1 >> 16) * k->h, 16u);
     const q16_t kmh = q16_mul_sat(s->km, k->h);
     const uint64_t k2 = kmh > 0 ? fix_muldiv_u64(om, 65536u, (uint32_t)kmh) : UINT64_MAX;
     s->p_k2 = k2 > (uint64_t)Q16_MAX ? Q16_MAX : (q16_t)k2;
@@ -315,8 +315,11 @@ static inline q16_t ptos_v(const servo_t *s, const servo_consts_t *k, q16_t e, q
         if (ue > sq24 * sq24 + sq24) {
             sq24++;
         }
-        const q16_t mag = q16_sat64(fix_rshift_round(s->ak1_q20 * (int64_t)sq24, 28u));
-        f = mag > s->p_voff ? mag - s->p_voff : 0;
+        /* The curve and the offset unsaturated (each < 2^50), then their difference saturated:
+         * saturating each first gave f = Q16_MAX - Q16_MAX = 0 (no drive) far beyond the linear
+         * zone when both exceed Q16_MAX (KM 1000, VSAT 200, omega 4, E = 13000 rad). */
+        const int64_t mag = fix_rshift_round(s->ak1_q20 * (int64_t)sq24, 28u);
+        f = mag > s->p_voff ? q16_sat64(mag - s->p_voff) : 0;
     }
     const q16_t xd = q16_add_sat((e < 0) ? -f : f, rd); /* f >= 0: negation is safe */
     const q16_t xe = q16_sub_sat(xd, s->cd);

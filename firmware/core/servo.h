@@ -48,11 +48,12 @@ typedef struct {
                         (servo_drive_v's saturated ticks; kmt, ak1_q20 and dv_sat are set
                         together by servo_reset and servo_set_km only) */
     /* PTOS, following km like ak1_q20 (whose K1 is then sqrt(alpha)): */
-    q16_t p_yl;   /* linear-zone half-width KM*VSAT/omega^2, rad */
-    q16_t p_voff; /* curve offset KM*VSAT*h/omega, rad/s */
-    q16_t p_k2;   /* velocity-loop gain omega/(KM*h), V per rad/s */
-    uint32_t n;   /* samples taken (listing N) */
-    bool sw;      /* adaptation finished (listing SW) */
+    q16_t p_yl;     /* linear-zone half-width KM*VSAT/omega^2, rad */
+    int64_t p_voff; /* curve offset KM*VSAT*h/omega, rad/s in q16, not saturated (< 2^49: beyond
+                       Q16_MAX when omega is small, and the curve minus it still reaches f) */
+    q16_t p_k2;     /* velocity-loop gain omega/(KM*h), V per rad/s */
+    uint32_t n;     /* samples taken (listing N) */
+    bool sw;        /* adaptation finished (listing SW) */
 } servo_t;
 
 /* What one tick computed, for telemetry. */

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 
 extern "C" {
@@ -599,14 +600,13 @@ TEST(FwBranchServo, PtosCurveBelowHalfAnLsbIsZero) {
     EXPECT_EQ(o.xd, -1);
 }
 
-// Issue 16 finding (coverage): beyond the linear zone, PTOS computes f = mag - voff from the
-// saturated mag. When both mag and voff saturate at Q16_MAX, f is 0 where the law's f is above
-// Q16_MAX: the servo commands X' = rd (no approach) for a target far away. KM 1000, VSAT 200,
-// alpha 1 (h = 0.70711), omega 4: a = 200000, yl = a / omega^2 = 12500 rad, voff = a h / omega =
-// 35355 rad/s (> 32768: Q16_MAX). At E = 13000 rad, sqrt(2 a E) = 72111 rad/s, so the law's
-// f = 36756 rad/s: saturated, X' = Q16_MAX and V = +VSAT. The firmware gives X' = 0, V = 0.
-// Disabled until the fix is decided (the law's value is asserted, so it fails as the code is).
-TEST(FwBranchServo, DISABLED_PtosFarBeyondTheLinearZoneStillApproaches) {
+// Issue 16 finding (coverage): beyond the linear zone, PTOS computed f = mag - voff from the
+// saturated mag and voff. When both exceed Q16_MAX, f was 0 where the law's f is above Q16_MAX:
+// the servo commanded X' = rd (no approach, V = 0) for a target far away. Now voff is kept in 64
+// bits and the difference saturated. KM 1000, VSAT 200, alpha 1 (h = 0.70711), omega 4: a =
+// 200000, yl = a / omega^2 = 12500 rad, voff = a h / omega = 35355.3 rad/s. At E = 13000 rad,
+// sqrt(2 a E) = 72111 rad/s, so the law's f = 36756 rad/s: saturated, X' = Q16_MAX.
+TEST(FwBranchServo, PtosFarBeyondTheLinearZoneStillApproaches) {
     ctl_config_t cfg = default_cfg();
     cfg.profile = SERVO_PROFILE_PTOS;
     servo_params_t p = gains(1000 * kOne, 200 * kOne);
@@ -615,11 +615,18 @@ TEST(FwBranchServo, DISABLED_PtosFarBeyondTheLinearZoneStillApproaches) {
     Joint j(p, cfg);
     ASSERT_TRUE(j.ok);
     ASSERT_EQ(j.s.p_yl, 12500 * kOne);
-    ASSERT_EQ(j.s.p_voff, Q16_MAX);
+    // voff = (a / omega) h = 50000 h rad/s, exactly in q16 (a / omega is a whole 50000), beyond
+    // Q16_MAX; h = sqrt(1/2) = 46341 / 65536 within an LSB.
+    EXPECT_NEAR(j.k.h, 46341, 1);
+    EXPECT_EQ(j.s.p_voff, int64_t{50000} * j.k.h);
+    EXPECT_GT(j.s.p_voff, int64_t{Q16_MAX});
     servo_out_t o;
     servo_drive_ff(&j.s, &j.k, 13000 * kOne, 0, &o);
     EXPECT_EQ(o.xd, Q16_MAX);
-    EXPECT_EQ(o.v, 200 * kOne);
+    // V = K2' (X' - C') with K2' = omega / (KM h) = 0.0056569 V per rad/s and X' saturated at
+    // 32768 rad/s: 185.36 V, a drive toward the target (the law's unsaturated X' would give VSAT);
+    // K2' is truncated to q16 (370 / 65536 here), so within 1 LSB of K2' times 32768: 0.5 V.
+    EXPECT_NEAR(o.v / 65536.0, 4.0 / (1000.0 * std::sqrt(0.5)) * 32768.0, 0.5);
 }
 
 TEST(FwBranchServo, TheModelVelocitySaturatesAtTheEndsOfQ16) {

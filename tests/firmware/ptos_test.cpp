@@ -111,7 +111,8 @@ double bnl_actual_lsb(const Rig &g, double ae) {
     const double dak1 =
         std::fabs(static_cast<double>(g.s.ak1_q20) - g.big_a * std::sqrt(g.alpha) * 1048576.0);
     return dak1 * (std::sqrt(ae) / 16.0 + std::ldexp(1.0, -29)) +
-           g.big_a * std::sqrt(g.alpha) / 512.0 + 0.5 + std::fabs(g.s.p_voff - g.voff * kTwo16);
+           g.big_a * std::sqrt(g.alpha) / 512.0 + 0.5 +
+           std::fabs(static_cast<double>(g.s.p_voff) - g.voff * kTwo16);
 }
 
 // f in double, both branches (rad/s).
@@ -190,7 +191,8 @@ void check_constants(const Rig &g) {
     const q16_t yl_exact = yl > static_cast<u128>(Q16_MAX) ? Q16_MAX : static_cast<q16_t>(yl);
     EXPECT_EQ(g.s.p_yl, yl_exact);
     if (g.voff * kTwo16 < static_cast<double>(Q16_MAX)) {
-        EXPECT_LE(std::fabs(g.s.p_voff - g.voff * kTwo16), bvoff_lsb(g) + kSlackAbs);
+        EXPECT_LE(std::fabs(static_cast<double>(g.s.p_voff) - g.voff * kTwo16),
+                  bvoff_lsb(g) + kSlackAbs);
     }
     EXPECT_LE(std::fabs(g.s.p_k2 - g.k2 * kTwo16), g.dk2_raw);
 }
