@@ -310,6 +310,26 @@ void app_dispatch(app_t *a, hal_channel_t ch, const uint8_t *buf, uint32_t len, 
     a->rx_rejected++;
 }
 
+void app_service(app_t *a, uint32_t now_us, uint32_t *last_status_us) {
+    pfr_mcu_status_t st;
+    pfr_drive_command_t off;
+    const app_watchdog_t wd = app_poll_watchdog(a, now_us, &st, &off);
+    if (wd == APP_WD_TRIP) {
+        hal_console("pfr-mcu: watchdog: no sensor state within the watchdog time; drive 0 V, "
+                    "fault EXTERNAL (resume with control op 2)");
+        send_status(a, &st);
+    }
+    if (wd != APP_WD_NONE) {
+        send_command(a, &off);
+    }
+    if (!hal_time_before(now_us, *last_status_us + 100000u)) {
+        /* A heartbeat while idle or waiting, so the host sees acks even if one was lost. */
+        app_status(a, now_us, &st);
+        send_status(a, &st);
+        *last_status_us = now_us;
+    }
+}
+
 void app_run(app_t *a) {
     /* The largest message is a waypoint chunk, 481 B (tests/link checks LINK_MAX_PAYLOAD is it). */
     static uint8_t rx_buf[512];
@@ -325,22 +345,6 @@ void app_run(app_t *a) {
         if (n > 0 || ch != HAL_CH_COUNT) {
             app_dispatch(a, ch, rx_buf, (uint32_t)n, now);
         }
-        pfr_mcu_status_t st;
-        pfr_drive_command_t off;
-        const app_watchdog_t wd = app_poll_watchdog(a, now, &st, &off);
-        if (wd == APP_WD_TRIP) {
-            hal_console("pfr-mcu: watchdog: no sensor state within the watchdog time; drive 0 V, "
-                        "fault EXTERNAL (resume with control op 2)");
-            send_status(a, &st);
-        }
-        if (wd != APP_WD_NONE) {
-            send_command(a, &off);
-        }
-        if (!hal_time_before(now, last_status_us + 100000u)) {
-            /* A heartbeat while idle or waiting, so the host sees acks even if one was lost. */
-            app_status(a, now, &st);
-            send_status(a, &st);
-            last_status_us = now;
-        }
+        app_service(a, now, &last_status_us);
     }
 }

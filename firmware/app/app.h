@@ -77,6 +77,12 @@ void app_status(const app_t *a, uint32_t now_us, pfr_mcu_status_t *status);
  * hal_send. Undecodable or malformed messages are counted (rx_rejected) and ignored. */
 void app_dispatch(app_t *a, hal_channel_t ch, const uint8_t *buf, uint32_t len, uint32_t now_us);
 
+/* What the main loop does after each receive (a message or a timeout) at now_us: polls the
+ * watchdog and sends what it asks for (on TRIP a console line, the status and the 0 V command; on
+ * END the 0 V command), and a status heartbeat when 100 ms have passed since *last_status_us
+ * (then set to now_us), so the host sees acks even if one was lost. */
+void app_service(app_t *a, uint32_t now_us, uint32_t *last_status_us);
+
 /* The MCU main loop over the HAL: receive, dispatch, watchdog, a status heartbeat every 100 ms.
  * Never returns; a transport error is counted in rx_rejected. */
 void app_run(app_t *a);

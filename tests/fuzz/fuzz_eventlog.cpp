@@ -68,8 +68,8 @@ void check(const pfr::run::LogContents &c) {
         t.path_in.size() != nw) {
         finding("waypoint tables do not match num_waypoints");
     }
-    if (t.samples.size() + c.gap_ticks != c.ticks) {
-        finding("ticks != samples + gap ticks");
+    if (t.samples.size() + c.gap_ticks != c.ticks + c.tail_ticks) {
+        finding("ticks + tail ticks != samples + gap ticks");
     }
     if (c.done_order.size() != t.advances.size() || c.done_order.size() > nw) {
         finding("more completions than waypoints");

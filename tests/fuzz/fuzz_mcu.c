@@ -1,8 +1,8 @@
 /* libFuzzer target: the MCU app's message handling (firmware/app/app.c) as its main loop drives
  * it: every message through app_dispatch, which decodes it with the lcm-gen C decoder of its
  * channel (sensor_state_t, mcu_config_t, waypoint_chunk_t, mcu_control_t) and hands it to the
- * handler; then the watchdog poll and the status heartbeat of app_run. One app per input, so the
- * handlers see whole sessions (configure, stream, start, tick) as well as garbage.
+ * handler; then app_service, the watchdog poll and the status heartbeat of app_run. One app per
+ * input, so the handlers see whole sessions (configure, stream, start, tick) as well as garbage.
  *
  * Input: a sequence of records  op:u8  len:u16 (little-endian)  payload[len]  (a short last
  * record takes what is left):
@@ -165,22 +165,6 @@ static const uint8_t *fingerprint(hal_channel_t ch) {
     return NULL;
 }
 
-static void send_status(app_t *a, const pfr_mcu_status_t *st) {
-    const int n = pfr_mcu_status_t_encode(a->tx_buf, 0, (int)sizeof(a->tx_buf), st);
-    if (n <= 0) {
-        finding("a status that does not encode");
-    }
-    (void)hal_send(HAL_CH_STATUS, a->tx_buf, (uint32_t)n);
-}
-
-static void send_command(app_t *a, const pfr_drive_command_t *cmd) {
-    const int n = pfr_drive_command_t_encode(a->tx_buf, 0, (int)sizeof(a->tx_buf), cmd);
-    if (n <= 0) {
-        finding("a command that does not encode");
-    }
-    (void)hal_send(HAL_CH_COMMAND, a->tx_buf, (uint32_t)n);
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     static app_t app; /* large (the FIFO, the buffers): not on the stack */
     app_t *a = &app;
@@ -220,21 +204,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         app_dispatch(a, ch, msg, (uint32_t)n, g_now_us);
         free(msg);
 
-        /* What app_run does after each message. */
-        pfr_mcu_status_t st;
-        pfr_drive_command_t off;
-        const app_watchdog_t wd = app_poll_watchdog(a, g_now_us, &st, &off);
-        if (wd == APP_WD_TRIP) {
-            send_status(a, &st);
-        }
-        if (wd != APP_WD_NONE) {
-            send_command(a, &off);
-        }
-        if (!hal_time_before(g_now_us, last_status_us + 100000u)) {
-            app_status(a, g_now_us, &st);
-            send_status(a, &st);
-            last_status_us = g_now_us;
-        }
+        app_service(a, g_now_us, &last_status_us); /* what app_run does after each message */
     }
     return 0;
 }

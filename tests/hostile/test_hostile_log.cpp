@@ -390,6 +390,25 @@ TEST_F(HostileLog, AlteredTruthOrCommandIsRefused) {
     }
 }
 
+// A log that lost only its last ticks (an lcm-logger recording stopped while the run's last
+// datagrams were on the way; seen under make sanitize: 8 of 12411) was refused as altered. Its
+// PFR_RUN_END says how many ticks the run applied: the rest are counted missing, and it reports.
+TEST_F(HostileLog, LostTailIsCountedNotRefused) {
+    size_t commands = 0;
+    for (const Event &e : events_) {
+        commands += e.channel == "PFR_COMMAND" ? 1 : 0;
+    }
+    ASSERT_GT(commands, 20u);
+    const size_t cut = nth("PFR_COMMAND", commands - 8), end = nth("PFR_RUN_END", 0);
+    const Result r = report(log_.substr(0, events_[cut].offset) + log_.substr(events_[end].offset));
+    EXPECT_EQ(r.status, 0) << r.err;
+    // The report's verdict warns of them (pfr report writes no summary.json: index.html).
+    const std::string html = slurp(out_ + "/index.html");
+    EXPECT_NE(html.find("misses 8 ticks' command or truth, 8 of them after its last"),
+              std::string::npos);
+    EXPECT_EQ(html.find("altered"), std::string::npos);
+}
+
 // The end record is untrusted too: its string lengths are checked before it is decoded.
 TEST_F(HostileLog, RunEndStringLengthIsChecked) {
     const Event &e = events_[nth("PFR_RUN_END", 0)];

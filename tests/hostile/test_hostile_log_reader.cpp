@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "pfr/run/eventlog.hpp"
+#include "pfr/run/outputs.hpp"
 
 namespace fs = std::filesystem;
 using pfr::run::LogError;
@@ -262,6 +263,34 @@ TEST_F(LogReaderThrows, OutOfSequenceCommandLosesOnlyItsTick) {
     EXPECT_EQ(c.ticks, whole.ticks);
     EXPECT_EQ(c.trace.samples.size(), whole.trace.samples.size() - 1);
     EXPECT_EQ(c.final_state, "done");
+}
+
+// A log that lost only its last ticks (a recording stopped early) was refused as altered: now
+// PFR_RUN_END's tick count makes them missing ticks at the end (tail_ticks, in gap_ticks), and the
+// summary says so.
+TEST_F(LogReaderThrows, LostTailIsCountedAsMissingTicks) {
+    size_t commands = 0;
+    for (const auto &e : events_) {
+        commands += e.channel == "PFR_COMMAND" ? 1 : 0;
+    }
+    const std::string intact = dir_ + "/intact-tail.lcmlog";
+    spit(intact, log_);
+    const pfr::run::LogContents whole = read_log(intact);
+    const size_t cut = nth("PFR_COMMAND", commands - 8), end = nth("PFR_RUN_END", 0);
+    const std::string p = dir_ + "/tail.lcmlog";
+    spit(p, log_.substr(0, events_[cut].offset) + log_.substr(events_[end].offset));
+    const pfr::run::LogContents c = read_log(p);
+    EXPECT_EQ(c.tail_ticks, 8u);
+    EXPECT_EQ(c.gap_ticks, 8u);
+    EXPECT_EQ(c.ticks + 8u, whole.ticks);
+    EXPECT_EQ(c.trace.samples.size() + 8u, whole.trace.samples.size());
+    EXPECT_EQ(c.end.outcome, "done");
+    pfr::run::RunMeta meta;
+    meta.mode = "sil";
+    meta.outcome = "done";
+    const auto sum = pfr::run::make_summary(c, meta);
+    EXPECT_EQ(sum.value("log_tail_ticks", 0ull), 8u);
+    EXPECT_EQ(sum.value("log_gap_ticks", 0ull), 8u);
 }
 
 } // namespace

@@ -795,11 +795,10 @@ TEST(RunHilLcm, AnLcmLoggerRecordingIsAPfrLog) {
                 static_cast<unsigned long long>(own.ticks),
                 static_cast<unsigned long long>(bus.gap_ticks));
     // It may lose the run's last ticks too (seen once under make sanitize: 8 of 12411): the
-    // recording's PFR_RUN_END says how many the run applied.
-    const uint64_t tail = bus.have_end && bus.end.ticks > static_cast<int64_t>(bus.ticks)
-                              ? static_cast<uint64_t>(bus.end.ticks) - bus.ticks
-                              : 0u;
-    EXPECT_EQ(bus.trace.samples.size() + bus.gap_ticks + tail, own.ticks);
+    // recording's PFR_RUN_END says how many the run applied, and read_log counts them missing
+    // (tail_ticks, part of gap_ticks) instead of refusing the recording.
+    EXPECT_EQ(bus.trace.samples.size() + bus.gap_ticks, own.ticks);
+    EXPECT_EQ(bus.ticks + bus.tail_ticks, own.ticks);
     EXPECT_LT(bus.gap_ticks, own.ticks / 2);
     std::size_t j = 0;
     for (const auto &b : bus.trace.samples) {
@@ -818,7 +817,7 @@ TEST(RunHilLcm, AnLcmLoggerRecordingIsAPfrLog) {
     meta.outcome = "done";
     const auto a = pfr::run::make_summary(own, meta);
     const auto b = pfr::run::make_summary(bus, meta);
-    if (bus.gap_ticks == 0 && tail == 0) { // a whole recording: the same run
+    if (bus.gap_ticks == 0) { // a whole recording: the same run
         EXPECT_EQ(bus.command_hash, own.command_hash);
         EXPECT_EQ(bus.done_order, own.done_order);
         for (const char *k :
@@ -826,8 +825,9 @@ TEST(RunHilLcm, AnLcmLoggerRecordingIsAPfrLog) {
               "completion_time_s", "every_waypoint_once_in_order", "command_hash"}) {
             EXPECT_EQ(a[k], b[k]) << k;
         }
-    } else if (bus.gap_ticks > 0) {
+    } else {
         EXPECT_EQ(b.value("log_gap_ticks", 0ull), bus.gap_ticks);
+        EXPECT_EQ(b.value("log_tail_ticks", 0ull), bus.tail_ticks);
         EXPECT_FALSE(b["verdict"]["warnings"].empty());
     }
     const auto sum = read_json(tmp / "run/summary.json");

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <initializer_list>
 #include <lcm/eventlog.h>
 #include <lcm/lcm.h>
 #include <sstream>
@@ -230,6 +231,28 @@ class FrameReader {
     std::string cut_;
 };
 
+// Walks the LCM strings FIELDS of a record from byte POS: each an int32 length (the text and its
+// NUL) in [1, what is left], checked before the generated decoder takes it as given. Returns the
+// position after the last; a bad length throws "WHERE: WHAT FIELD length L not in [1, R]".
+uint64_t check_strings(const std::vector<uint8_t> &d, uint64_t pos,
+                       std::initializer_list<const char *> fields, const std::string &where,
+                       const char *what) {
+    const uint64_t n = d.size();
+    for (const char *field : fields) {
+        if (n < pos + 4) {
+            throw LogError(where + ": " + what + " ends before " + field);
+        }
+        const int32_t len = be_i32(d.data() + pos);
+        pos += 4;
+        if (len < 1 || static_cast<uint64_t>(len) > n - pos) {
+            throw LogError(where + ": " + what + " " + field + " length " + std::to_string(len) +
+                           " not in [1, " + std::to_string(n - pos) + "]");
+        }
+        pos += static_cast<uint64_t>(len);
+    }
+    return pos;
+}
+
 // Checks a PFR_RUN_INFO record's lengths before the generated decoder sizes anything by them
 // (it resizes the waypoint arrays by num_waypoints and takes string lengths as given): every
 // string's length in [1, what is left], num_waypoints in [0, kMaxWaypoints] and exactly as many
@@ -239,19 +262,9 @@ void check_run_info_layout(const std::vector<uint8_t> &d, const std::string &whe
         throw LogError(where + ": PFR_RUN_INFO " + what);
     };
     const uint64_t n = d.size();
-    uint64_t pos = 8 + 8 + 4 + 4; // fingerprint, utime, run_id, version
-    for (const char *field : {"path", "mode", "robot", "options_json"}) {
-        if (n < pos + 4) {
-            bad("ends before " + std::string(field));
-        }
-        const int32_t len = be_i32(d.data() + pos);
-        pos += 4;
-        if (len < 1 || static_cast<uint64_t>(len) > n - pos) {
-            bad(std::string(field) + " length " + std::to_string(len) + " not in [1, " +
-                std::to_string(n - pos) + "]");
-        }
-        pos += static_cast<uint64_t>(len);
-    }
+    // After the fingerprint, utime, run_id and version.
+    uint64_t pos = check_strings(d, 8 + 8 + 4 + 4, {"path", "mode", "robot", "options_json"}, where,
+                                 "PFR_RUN_INFO");
     if (n < pos + 8 + 8 + 4) {
         bad("ends before num_waypoints");
     }
@@ -272,31 +285,13 @@ void check_run_info_layout(const std::vector<uint8_t> &d, const std::string &whe
 // Checks a PFR_RUN_END record's string lengths before the generated decoder takes them as given:
 // each in [1, what is left], and nothing after the last.
 void check_run_end_layout(const std::vector<uint8_t> &d, const std::string &where) {
-    const uint64_t n = d.size();
-    uint64_t pos = 8 + 8 + 4 + 8 + 8 + 8; // fingerprint, utime, run_id, ticks, both hashes
-    for (const char *field : {"outcome", "message"}) {
-        if (n < pos + 4) {
-            throw LogError(where + ": PFR_RUN_END ends before " + field);
-        }
-        const int32_t len = be_i32(d.data() + pos);
-        pos += 4;
-        if (len < 1 || static_cast<uint64_t>(len) > n - pos) {
-            throw LogError(where + ": PFR_RUN_END " + field + " length " + std::to_string(len) +
-                           " not in [1, " + std::to_string(n - pos) + "]");
-        }
-        pos += static_cast<uint64_t>(len);
-    }
-    if (pos != n) {
-        throw LogError(where + ": PFR_RUN_END has " + std::to_string(n - pos) +
+    // After the fingerprint, utime, run_id, ticks and both hashes.
+    const uint64_t pos =
+        check_strings(d, 8 + 8 + 4 + 8 + 8 + 8, {"outcome", "message"}, where, "PFR_RUN_END");
+    if (pos != d.size()) {
+        throw LogError(where + ": PFR_RUN_END has " + std::to_string(d.size() - pos) +
                        " bytes after its last field");
     }
-}
-
-std::string hex64(int64_t v) {
-    char b[24];
-    std::snprintf(b, sizeof(b), "0x%016llx",
-                  static_cast<unsigned long long>(static_cast<uint64_t>(v)));
-    return b;
 }
 
 // The values of a decoded PFR_RUN_INFO that the report computes with.
@@ -603,6 +598,13 @@ LogContents read_log(const std::string &path) {
                        "recording of the bus stopped early? renamed to NAME.part, `pfr report` "
                        "reports what it holds as an interrupted run)");
     }
+    // A log that ends before the run's last tick but is otherwise whole lost its tail: a
+    // recording by lcm-logger stopped while the run's last datagrams were on the way (PFR_RUN_END
+    // is published thrice, after them). Those ticks are missing, like a gap in the middle.
+    if (out.have_end && out.end.ticks > static_cast<int64_t>(out.ticks)) {
+        out.tail_ticks = static_cast<uint64_t>(out.end.ticks) - out.ticks;
+        out.gap_ticks += out.tail_ticks;
+    }
     // Every tick there and nothing else: what was logged is what the run applied.
     if (out.have_end && out.gap_ticks == 0 && out.skipped_events == 0 &&
         (out.end.ticks != static_cast<int64_t>(out.ticks) ||
@@ -610,8 +612,8 @@ LogContents read_log(const std::string &path) {
          out.end.log_hash != static_cast<int64_t>(out.log_hash))) {
         throw LogError(where(end_event) + ": PFR_RUN_END: the run applied " +
                        std::to_string(out.end.ticks) + " ticks (log hash " +
-                       hex64(out.end.log_hash) + "), the log holds " + std::to_string(out.ticks) +
-                       " (" + hex64(static_cast<int64_t>(out.log_hash)) +
+                       hash_hex(static_cast<uint64_t>(out.end.log_hash)) + "), the log holds " +
+                       std::to_string(out.ticks) + " (" + hash_hex(out.log_hash) +
                        "): the log was altered after the run; its figures would not be the run's");
     }
     return out;

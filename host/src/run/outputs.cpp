@@ -6,7 +6,6 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -22,12 +21,6 @@
 #include "pfr/report/render.hpp"
 
 namespace pfr::run {
-
-std::string hash_hex(uint64_t h) {
-    char b[24];
-    std::snprintf(b, sizeof(b), "0x%016" PRIx64, h);
-    return b;
-}
 
 namespace {
 
@@ -252,8 +245,13 @@ nlohmann::json verdict(const LogContents &log, const RunMeta &meta,
                            log.first_skipped + "): the figures leave them out");
     }
     if (log.gap_ticks > 0) {
+        const std::string tail = log.tail_ticks > 0
+                                     ? ", " + std::to_string(log.tail_ticks) +
+                                           " of them after its last (it ends before the run did)"
+                                     : std::string();
         warnings.push_back("the log misses " + std::to_string(log.gap_ticks) +
-                           " ticks' command or truth (a recording of the bus that lost messages): "
+                           " ticks' command or truth" + tail +
+                           " (a recording of the bus that lost messages, or a damaged copy): "
                            "the command hash, the trace and the waypoints done there are not in "
                            "it; the plant's own run.lcmlog has every tick");
     }
@@ -387,6 +385,9 @@ nlohmann::json make_summary(const LogContents &log, const RunMeta &meta) {
     j["log_events"] = log.events;
     if (log.gap_ticks > 0) {
         j["log_gap_ticks"] = log.gap_ticks; // a lossy recording: see LogContents::gap_ticks
+        if (log.tail_ticks > 0) {
+            j["log_tail_ticks"] = log.tail_ticks; // of them, after the log's last tick
+        }
     }
     if (log.skipped_events > 0) {
         j["log_skipped_events"] = log.skipped_events; // damaged events: LogContents

@@ -3,8 +3,11 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
+#include <cinttypes>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <string>
 
 namespace pfr::run {
 
@@ -30,6 +33,13 @@ inline uint64_t fnv1a_add(uint64_t h, const uint8_t *p, size_t n) {
         h = (h ^ p[i]) * prime;
     }
     return h;
+}
+
+// "0x" + 16 hex digits: how summaries, messages and the log reader write a hash.
+inline std::string hash_hex(uint64_t h) {
+    char b[24];
+    std::snprintf(b, sizeof(b), "0x%016" PRIx64, h);
+    return b;
 }
 
 } // namespace pfr::run

@@ -58,6 +58,10 @@ struct LogContents {
     // Ticks whose command or truth is missing (0 in a plant's own log; a recording of the bus by
     // lcm-logger can lose UDP datagrams): skipped; the command hash and the trace cover the rest.
     uint64_t gap_ticks = 0;
+    // Of gap_ticks, those after the log's last tick: PFR_RUN_END says the run applied more ticks
+    // than the log holds, and nothing else is wrong (a recording stopped before the run's last
+    // datagrams arrived). ticks counts the log's ticks only.
+    uint64_t tail_ticks = 0;
     // pfr events that do not decode (a damaged log): skipped, counted, the first one named
     // ("LOG: event N: PFR_COMMAND does not decode").
     uint64_t skipped_events = 0;

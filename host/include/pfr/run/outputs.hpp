@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pfr/run/eventlog.hpp"
+#include "pfr/run/command_hash.hpp"
 
 namespace pfr::run {
 
@@ -73,8 +74,5 @@ void write_file_atomic(const std::string &path, const std::string &text);
 
 // trace.csv: one row per tick (t, ref, model, tip, tip velocity, volts, currents, waypoint).
 void write_trace_csv(const std::string &path, const Trace &trace);
-
-// "0x" + 16 hex digits.
-std::string hash_hex(uint64_t h);
 
 } // namespace pfr::run
