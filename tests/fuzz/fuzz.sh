@@ -14,6 +14,14 @@ if [ "$1" = "--help" ] || [ "$1" = "-h" ]; then usage; exit 0; fi
 mode="$1"
 shift
 ALL=(path expr robot eventlog mcu link)
+# The eventlog target writes each input to a file (read_log takes a path): in memory it runs ~3x
+# faster than on this machine's disk-backed /tmp (1915 against 620 executions per second, measured
+# side by side). PFR_FUZZ_TMPDIR overrides.
+if [ -n "${PFR_FUZZ_TMPDIR:-}" ]; then
+  export TMPDIR="$PFR_FUZZ_TMPDIR"
+elif [ -d /dev/shm ] && [ -w /dev/shm ]; then
+  export TMPDIR=/dev/shm
+fi
 
 # OPTS: the libFuzzer options of target NAME.
 set_opts() { # NAME
