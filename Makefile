@@ -74,13 +74,15 @@ fuzz: fuzz-build
 # with its own Cortex-M3 images (never instrumented) in $(SAN_BUILD)/arm. The whole suite runs
 # there but for SAN_SKIP_LABEL, the tests that run pfr under `prlimit --as` (an ASan program
 # cannot start under an address-space limit: its shadow memory is ~15 TiB;
-# test_hostile_log_reader reads the same corruptions in-process instead), and SAN_SKIP (a ctest
+# test_hostile_log_reader reads the same corruptions in-process instead) and the bounded
+# callgrind instruction counts (label instruction-count: an instrumented tick costs several times
+# an optimised one), and SAN_SKIP (a ctest
 # -E regex): the articulated arm's three SIL = HIL agreement runs (70-134 k ticks each; the
 # sanitized pfr-plant, ~7x slower, once paused past pfr-mcu's 200 ms watchdog at tick 74511 of
 # 133632 and the run ended in a watchdog fault; make test runs them unsanitized, and the
 # articulated arm runs sanitized in SIL and in PilRun). SAN_CTEST_ARGS: more ctest arguments.
 SAN_BUILD ?= $(BUILD)/asan
-SAN_SKIP_LABEL ?= address-space-limit
+SAN_SKIP_LABEL ?= address-space-limit|instruction-count
 SAN_SKIP ?= RunHilAgreement\..*/artic_
 SAN_CTEST_ARGS ?=
 SAN_ENV = ASAN_OPTIONS=detect_leaks=1:check_initialization_order=1:strict_init_order=1 \
@@ -119,7 +121,8 @@ gdb: firmware
 # Branch coverage of the firmware (issue 16): gcc --coverage at -O0 on the firmware C
 # (-DPFR_COVERAGE=ON, cmake/pfr.cmake) in $(COV_BUILD), the whole suite but for COV_SKIP (the
 # board and PIL tests, board.*, Pil* and LinkBoard.*: they run the Cortex-M3 images under QEMU,
-# which write no gcov data; and bench.smoke, which runs the PIL benchmark), then gcovr over
+# which write no gcov data; bench.smoke, which runs the PIL benchmark; and
+# bench.instruction_counts, whose bounds are an optimised build's), then gcovr over
 # firmware/core and firmware/app:
 # the per-file branch table and the totals (lines, functions, branches) on stdout and in
 # $(COV_BUILD)/coverage.txt, $(COV_BUILD)/coverage.json (gcovr --json-summary; tools/bench.sh
@@ -128,7 +131,7 @@ gdb: firmware
 # the unreachable ones, each with its reason. COV_CTEST_ARGS: more ctest arguments (e.g.
 # -R '^Fw', the firmware tests alone, which tools/bench.sh runs).
 COV_BUILD ?= $(BUILD)/coverage
-COV_SKIP ?= ^(board\.|Pil|LinkBoard\.|bench\.smoke$$)
+COV_SKIP ?= ^(board\.|Pil|LinkBoard\.|bench\.smoke$$|bench\.instruction_counts$$)
 COV_CTEST_ARGS ?=
 COV_GCOVR = gcovr --root $(CURDIR) --filter '$(CURDIR)/firmware/(core|app)/' \
   --exclude-unreachable-branches --exclude-throw-branches $(COV_BUILD)

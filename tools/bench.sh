@@ -19,6 +19,13 @@ step() { echo "bench: $*" >&2; }
 
 step "SIL real-time factor and ctl_tick cost"
 "$bin/pfr-bench-sil" >"$tmp/sil.json"
+step "instructions per tick on x86 (callgrind: ctl_tick, plant step, SIL core and full)"
+if command -v valgrind >/dev/null; then
+  "$root/tools/callgrind-counts.py" "$bin" --out "$tmp/counts.json" >/dev/null
+else
+  echo "bench: no valgrind: the x86 instruction counts are left out" >&2
+  echo '{}' >"$tmp/counts.json"
+fi
 step "plant step"
 "$bin/pfr-bench-plant" >"$tmp/plant.json"
 step "path generation (parametric helix)"
@@ -52,7 +59,7 @@ pil_path=${PFR_BENCH_PIL_PATH:-circle}
 step "PIL lock-step ($pil_path) and ctl_tick on the Cortex-M3 under QEMU -icount (circle: ~100 s)"
 "$bin/pfr" run "$pil_path" --mode pil --no-report --quiet --out "$tmp/pil" 2>/dev/null
 "$bin/pfr-bench-merge" sil="$tmp/sil.json" plant="$tmp/plant.json" path="$tmp/path.json" \
-  report="$tmp/report.json" lcm="$tmp/lcm.json" sweep="$tmp/sweep.json" --hil-summary "$tmp/hil/summary.json" \
+  report="$tmp/report.json" lcm="$tmp/lcm.json" sweep="$tmp/sweep.json" counts="$tmp/counts.json" --hil-summary "$tmp/hil/summary.json" \
   --pil-summary "$tmp/pil/summary.json" >"$out"
 # fw_branch_coverage: the branch percentage of firmware/core + firmware/app (gcovr, as `make
 # coverage` reports it) from the firmware tests (^Fw: FwBranch*, FwAppBranch* and the others),

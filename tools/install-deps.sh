@@ -20,7 +20,7 @@ PKGS=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi
   qemu-system-arm gdb-multiarch
   iproute2 util-linux
-  parallel gcovr
+  parallel gcovr valgrind
   clang libclang-rt-14-dev
 )
 

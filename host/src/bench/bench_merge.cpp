@@ -60,12 +60,17 @@ int main(int argc, char **argv) {
             out["pil_cycles_per_tick_max"] = c.value("max", 0.0);
             out["pil_cycles_per_tick_mean"] = c.value("mean", 0.0);
             out["pil_cycles_counted_as"] = c.value("counted_as", std::string("(not measured)"));
+            // The same counts under issue 15's names: QEMU -icount counts guest instructions.
+            out["ctl_tick_instructions_m3_max"] = out["pil_cycles_per_tick_max"];
+            out["ctl_tick_instructions_m3_mean"] = out["pil_cycles_per_tick_mean"];
         } else {
             out["details"][name] = j;
             for (const char *k :
                  {"sil_real_time_factor", "sil_core_real_time_factor", "artic_sil_real_time_factor",
                   "ctl_tick_ns", "plant_steps_per_s", "path_points_per_s", "report_s",
-                  "lcm_round_trips_per_s", "sweep_runs_per_s", "sweep_speedup_jobs2"}) {
+                  "lcm_round_trips_per_s", "sweep_runs_per_s", "sweep_speedup_jobs2",
+                  "ctl_tick_instructions_x86", "plant_step_instructions_x86",
+                  "sil_core_instructions_per_tick", "sil_instructions_per_tick"}) {
                 if (j.contains(k)) {
                     out[k] = j[k];
                 }

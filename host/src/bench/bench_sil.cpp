@@ -57,6 +57,39 @@ struct CoreResult {
     uint64_t ticks = 0;
     uint64_t hash = 0;
 };
+// The core loop, its own function so that tools/callgrind-counts.py counts its instructions per
+// tick (callgrind's inclusive cost of core_ticks) apart from the set-up.
+template <class Model, class State, class Sensed, class Waypoints>
+[[gnu::noinline]] uint64_t core_ticks(ctl_t &c, const Model &model, State &st, Sensed sn,
+                                      const Waypoints &wps, size_t &next, double tick_s,
+                                      uint64_t &hash) {
+    ctl_input_t in{};
+    ctl_output_t out{};
+    uint64_t ticks = 0;
+    Eigen::Vector3d v;
+    while (c.seq.state == SEQ_RUNNING && ticks < 10000000u) {
+        for (int j = 0; j < 3; j++) {
+            in.pos[j] = sn.encoder_rad[static_cast<size_t>(j)];
+            in.vel[j] = sn.tach_rad_s[static_cast<size_t>(j)];
+        }
+        ctl_tick(&c, &in, &out);
+        hash = pfr::run::command_hash_add(hash, out.volt);
+        for (int j = 0; j < 3; j++) {
+            v[j] = pfr::fixq::to_double(out.volt[j]);
+        }
+        pfr::plant::step(model, st, v, tick_s, static_cast<double>(ticks) * tick_s);
+        sn = pfr::plant::read(model, st);
+        ticks++;
+        while (next < wps.size() && ctl_fifo_free(&c) > 0) {
+            ctl_push_waypoint(&c, wps[next++].data());
+        }
+        if (next == wps.size()) {
+            ctl_end_of_path(&c);
+        }
+    }
+    return ticks;
+}
+
 CoreResult sil_core(int reps) {
     pfr::run::RunArgs a;
     a.path = "circle";
@@ -74,9 +107,7 @@ CoreResult sil_core(int reps) {
             st.theta[j] = spec.options.start_in[static_cast<size_t>(j)] / ro;
         }
         static ctl_t c;
-        ctl_input_t in{};
-        ctl_output_t out{};
-        auto sn = pfr::plant::read(model, st);
+        const auto sn = pfr::plant::read(model, st);
         ctl_init(&c, &cfg, sn.encoder_rad.data());
         size_t next = 0;
         while (next < wps.size() && ctl_fifo_free(&c) > 0) {
@@ -84,30 +115,8 @@ CoreResult sil_core(int reps) {
         }
         ctl_start(&c);
         uint64_t hash = pfr::run::kCommandHashInit;
-        uint64_t ticks = 0;
-        Eigen::Vector3d v;
         const auto t0 = Clock::now();
-        while (c.seq.state == SEQ_RUNNING && ticks < 10000000u) {
-            for (int j = 0; j < 3; j++) {
-                in.pos[j] = sn.encoder_rad[static_cast<size_t>(j)];
-                in.vel[j] = sn.tach_rad_s[static_cast<size_t>(j)];
-            }
-            ctl_tick(&c, &in, &out);
-            hash = pfr::run::command_hash_add(hash, out.volt);
-            for (int j = 0; j < 3; j++) {
-                v[j] = pfr::fixq::to_double(out.volt[j]);
-            }
-            pfr::plant::step(model, st, v, spec.options.tick_s,
-                             static_cast<double>(ticks) * spec.options.tick_s);
-            sn = pfr::plant::read(model, st);
-            ticks++;
-            while (next < wps.size() && ctl_fifo_free(&c) > 0) {
-                ctl_push_waypoint(&c, wps[next++].data());
-            }
-            if (next == wps.size()) {
-                ctl_end_of_path(&c);
-            }
-        }
+        const uint64_t ticks = core_ticks(c, model, st, sn, wps, next, spec.options.tick_s, hash);
         const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
         rtf.push_back(static_cast<double>(ticks) * spec.options.tick_s / dt);
         res.ticks = ticks;
