@@ -110,9 +110,29 @@ uint32_t fix_isqrt64_fast(uint64_t v);
  * intermediate; saturates to UINT64_MAX when the quotient does not fit. */
 uint64_t fix_muldiv_u64(uint64_t a, uint32_t b, uint32_t c);
 
-/* Unsigned 128-bit integers for exact comparisons of products (servo_sat_side), in portable C:
- * every product is 32x32 -> 64 bits (one UMULL on the Cortex-M3, which has no __int128; the same
- * code runs on the host, so the host tests check the target's arithmetic). value = hi*2^64 + lo. */
+/* Unsigned 128-bit integers for exact comparisons of products (servo_sat_side). Two
+ * implementations of the same values: portable C, where every product is 32x32 -> 64 bits (one
+ * UMULL on the Cortex-M3, which has no __int128), and the compiler's unsigned __int128 where it has
+ * one (x86-64: one 64x64 -> 128 MUL). PFR_FIX_PORTABLE_U128 forces the portable one: the firmware
+ * tests' private copy of the core (tests/firmware, pfr_fwt_core_ubsan) is built with it, so the
+ * host runs the target's arithmetic too, and sat_decision_test checks it against __int128. */
+#if defined(__SIZEOF_INT128__) && !defined(PFR_FIX_PORTABLE_U128)
+__extension__ typedef unsigned __int128 fix_u128_t;
+
+static inline fix_u128_t fix_mul_u64_u32(uint64_t a, uint32_t b) {
+    return (fix_u128_t)a * b;
+}
+static inline fix_u128_t fix_sqr_u64(uint64_t a) {
+    return (fix_u128_t)a * a;
+}
+static inline fix_u128_t fix_u128_shl(fix_u128_t a, unsigned s) {
+    return a << s;
+}
+static inline bool fix_u128_lt(fix_u128_t a, fix_u128_t b) {
+    return a < b;
+}
+#else
+/* value = hi*2^64 + lo. */
 typedef struct {
     uint64_t hi, lo;
 } fix_u128_t;
@@ -146,5 +166,6 @@ static inline fix_u128_t fix_u128_shl(fix_u128_t a, unsigned s) {
 static inline bool fix_u128_lt(fix_u128_t a, fix_u128_t b) {
     return a.hi < b.hi || (a.hi == b.hi && a.lo < b.lo);
 }
+#endif
 
 #endif

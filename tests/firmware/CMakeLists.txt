@@ -16,6 +16,9 @@ pfr_c_target(pfr_fwt_core_ubsan)
 # warning here so these tests still build; the fix belongs in ctl.c.
 target_compile_options(pfr_fwt_core_ubsan PRIVATE -Wno-error=maybe-uninitialized)
 target_compile_options(pfr_fwt_core_ubsan PUBLIC ${PFR_FWT_UBSAN})
+# The portable 128-bit arithmetic of the Cortex-M3 (fix.h), not __int128: these tests check the
+# target's code on the host.
+target_compile_definitions(pfr_fwt_core_ubsan PUBLIC PFR_FIX_PORTABLE_U128)
 target_link_options(pfr_fwt_core_ubsan PUBLIC ${PFR_FWT_UBSAN})
 
 # Test names start with Fw (suites FwServo*, FwSeq*, FwCtl*, FwClosedLoop*, FwSatDecision*,
