@@ -237,6 +237,11 @@ void add_hil_options(CLI::App *app, RunArgs &a) {
     app->add_option("--command-timeout-ms", a.command_timeout_ms,
                     "re-publish the state when no command came within this time")
         ->capture_default_str();
+    app->add_option("--startup-timeout-s", a.startup_timeout_s,
+                    "wait this long for the MCU to take the configuration and the first "
+                    "waypoints (a board under instruction tracing needs more: tools/pil-profile)")
+        ->check(kFinite)
+        ->capture_default_str();
     app->add_option("--max-rerequests", a.max_rerequests,
                     "declare the MCU lost after this many re-requests of one tick")
         ->capture_default_str();
@@ -539,6 +544,8 @@ std::vector<std::string> plant_node_argv(const RunArgs &a) {
                                   a.out,
                                   "--command-timeout-ms",
                                   num(a.command_timeout_ms),
+                                  "--startup-timeout-s",
+                                  num(a.startup_timeout_s),
                                   "--max-rerequests",
                                   std::to_string(a.max_rerequests),
                                   "--seed",
@@ -628,6 +635,9 @@ HilOptions make_hil_options(const RunArgs &a) {
     if (!(a.command_timeout_ms >= 0.5 && a.command_timeout_ms <= 10000.0)) {
         throw std::invalid_argument("--command-timeout-ms: must be 0.5..10000");
     }
+    if (!(a.startup_timeout_s >= 0.1 && a.startup_timeout_s <= 3600.0)) {
+        throw std::invalid_argument("--startup-timeout-s: must be 0.1..3600");
+    }
     if (a.max_rerequests < 0 || a.max_rerequests > 100000) {
         throw std::invalid_argument("--max-rerequests: must be 0..100000");
     }
@@ -635,6 +645,7 @@ HilOptions make_hil_options(const RunArgs &a) {
     h.lcm_url = a.lcm_url;
     h.command_timeout_s = a.command_timeout_ms / 1000.0;
     h.max_rerequests = a.max_rerequests;
+    h.startup_timeout_s = a.startup_timeout_s;
     h.realtime = a.realtime;
     h.drop_prob = a.drop;
     h.dup_prob = a.dup;

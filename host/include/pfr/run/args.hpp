@@ -61,6 +61,8 @@ struct RunArgs {
     int32_t run_id = 0; // 0: a fresh one per run (a long-lived pfr-mcu tells runs apart by it)
     // HIL node options.
     double command_timeout_ms = 10.0;
+    // HIL/PIL: how long to wait for the MCU to take the configuration and the first chunks.
+    double startup_timeout_s = 5.0;
     int max_rerequests = 50;
     bool realtime = false;
     double drop = 0.0; // test only
