@@ -404,8 +404,10 @@ TEST_F(HostileLog, LostTailIsCountedNotRefused) {
     EXPECT_EQ(r.status, 0) << r.err;
     // The report's verdict warns of them (pfr report writes no summary.json: index.html).
     const std::string html = slurp(out_ + "/index.html");
-    EXPECT_NE(html.find("misses 8 ticks' command or truth, 8 of them after its last"),
+    EXPECT_NE(html.find("misses 8 ticks' command or truth: the run's last 8"), std::string::npos);
+    EXPECT_NE(html.find("only 74 of 75 waypoints are done in the log, which misses 8 ticks"),
               std::string::npos);
+    EXPECT_NE(html.find("not in the log"), std::string::npos);
     EXPECT_EQ(html.find("altered"), std::string::npos);
 }
 

@@ -73,7 +73,10 @@ void add_headline(pfr::report::Options &o, const nlohmann::json &summary) {
                                               ? ", each once, in order"
                                               : ", not each once in order"));
     const double tc = summary.value("completion_time_s", -1.0);
-    h.emplace_back("completion time", tc >= 0 ? num(tc, 5) + " s" : "not completed");
+    h.emplace_back("completion time", tc >= 0 ? num(tc, 5) + " s"
+                                      : summary.contains("log_gap_ticks")
+                                          ? "not in the log (it misses ticks)"
+                                          : "not completed");
     // The drive per joint (summary.json's copper_loss_j, peak_current_a, drive_sign_changes*):
     // what a servo profile costs besides its path error.
     const auto cl = summary.value("copper_loss_j", nlohmann::json());

@@ -216,8 +216,13 @@ nlohmann::json verdict(const LogContents &log, const RunMeta &meta,
                           " was done in place " + std::to_string(first_wrong) +
                           ": not every waypoint once in order");
     } else if (log.done_order.size() != n) {
+        // A log missing ticks cannot show the waypoints done in them: say so, not that the run
+        // left them undone (its outcome above is the run's own, from PFR_RUN_END).
         reasons.push_back("only " + std::to_string(log.done_order.size()) + " of " +
-                          std::to_string(n) + " waypoints were done");
+                          std::to_string(n) +
+                          (log.gap_ticks > 0 ? " waypoints are done in the log, which misses " +
+                                                   std::to_string(log.gap_ticks) + " ticks (below)"
+                                             : std::string(" waypoints were done")));
     }
     for (size_t j = 0; j < 3; j++) {
         const double mil = peak_in[j] * 1e3;
@@ -245,13 +250,16 @@ nlohmann::json verdict(const LogContents &log, const RunMeta &meta,
                            log.first_skipped + "): the figures leave them out");
     }
     if (log.gap_ticks > 0) {
-        const std::string tail = log.tail_ticks > 0
-                                     ? ", " + std::to_string(log.tail_ticks) +
-                                           " of them after its last (it ends before the run did)"
-                                     : std::string();
-        warnings.push_back("the log misses " + std::to_string(log.gap_ticks) +
-                           " ticks' command or truth" + tail +
-                           " (a recording of the bus that lost messages, or a damaged copy): "
+        std::string what =
+            "the log misses " + std::to_string(log.gap_ticks) + " ticks' command or truth";
+        if (log.tail_ticks > 0) {
+            what += (log.tail_ticks == log.gap_ticks ? ": the run's last " : ", the run's last ") +
+                    std::to_string(log.tail_ticks) +
+                    (log.tail_ticks == log.gap_ticks ? "" : " among them") +
+                    " (the log ends before the run did)";
+        }
+        warnings.push_back(what +
+                           "; a recording of the bus that lost messages, or a damaged copy: "
                            "the command hash, the trace and the waypoints done there are not in "
                            "it; the plant's own run.lcmlog has every tick");
     }
