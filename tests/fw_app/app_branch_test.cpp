@@ -16,36 +16,15 @@ extern "C" {
 #include "selftest.h"
 }
 
+#include "config_msg.hpp"
+
 namespace {
 
 constexpr int32_t kRun = 7;
 constexpr uint32_t kWd = APP_WATCHDOG_US_DEFAULT;
 
-// A configuration message with the controller's defaults (config.h) for run `run`.
 pfr_mcu_config_t config_msg(int32_t run = kRun) {
-    ctl_config_t d;
-    ctl_config_default(&d);
-    pfr_mcu_config_t m;
-    std::memset(&m, 0, sizeof(m));
-    m.run_id = run;
-    m.version = static_cast<int32_t>(d.version);
-    m.num_joints = 3;
-    m.tick_ns = static_cast<int32_t>(d.tick_ns);
-    m.sample_divider = static_cast<int32_t>(d.sample_divider);
-    m.tv_ticks = static_cast<int32_t>(d.tv_ticks);
-    m.tstep_ticks = static_cast<int32_t>(d.tstep_ticks);
-    m.valmin = d.valmin;
-    m.pos_limit = d.pos_limit;
-    for (int j = 0; j < 3; j++) {
-        m.k[j] = d.joint[j].k;
-        m.k1[j] = d.joint[j].k1;
-        m.k2[j] = d.joint[j].k2;
-        m.km[j] = d.joint[j].km;
-        m.vsat[j] = d.joint[j].vsat;
-        m.alpha[j] = d.joint[j].alpha;
-        m.omega[j] = d.joint[j].omega;
-    }
-    return m;
+    return default_config_msg(run);
 }
 
 // Chunk `seq` of n points from waypoint `first` on: point i is (first + i + 1) / 16 rad on every

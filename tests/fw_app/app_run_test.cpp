@@ -11,35 +11,15 @@
 
 #include "hal_script.h"
 
+#include "config_msg.hpp"
+
 namespace {
 
 constexpr int32_t kRun = 3;
 constexpr uint32_t kWd = APP_WATCHDOG_US_DEFAULT;
 
 pfr_mcu_config_t config_msg() {
-    ctl_config_t d;
-    ctl_config_default(&d);
-    pfr_mcu_config_t m;
-    std::memset(&m, 0, sizeof(m));
-    m.run_id = kRun;
-    m.version = static_cast<int32_t>(d.version);
-    m.num_joints = 3;
-    m.tick_ns = static_cast<int32_t>(d.tick_ns);
-    m.sample_divider = static_cast<int32_t>(d.sample_divider);
-    m.tv_ticks = static_cast<int32_t>(d.tv_ticks);
-    m.tstep_ticks = static_cast<int32_t>(d.tstep_ticks);
-    m.valmin = d.valmin;
-    m.pos_limit = d.pos_limit;
-    for (int j = 0; j < 3; j++) {
-        m.k[j] = d.joint[j].k;
-        m.k1[j] = d.joint[j].k1;
-        m.k2[j] = d.joint[j].k2;
-        m.km[j] = d.joint[j].km;
-        m.vsat[j] = d.joint[j].vsat;
-        m.alpha[j] = d.joint[j].alpha;
-        m.omega[j] = d.joint[j].omega;
-    }
-    return m;
+    return default_config_msg(kRun);
 }
 
 pfr_waypoint_chunk_t chunk_msg() { // 4 waypoints, 1/4 rad apart, no end of path
