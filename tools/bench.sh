@@ -20,11 +20,16 @@ step() { echo "bench: $*" >&2; }
 step "SIL real-time factor and ctl_tick cost"
 "$bin/pfr-bench-sil" >"$tmp/sil.json"
 step "instructions per tick on x86 (callgrind: ctl_tick, plant step, SIL core and full)"
-if command -v valgrind >/dev/null; then
-  "$root/tools/callgrind-counts.py" "$bin" --out "$tmp/counts.json" >/dev/null
+skip_counts() { # the reason goes into bench.json, so a missing count is never silent
+  echo "bench: $1: the x86 instruction counts are left out" >&2
+  printf '{"x86_instruction_counts_skipped": "%s"}\n' "$1" >"$tmp/counts.json"
+}
+if ! command -v valgrind >/dev/null; then
+  skip_counts "no valgrind"
+elif ldd "$bin/pfr-bench-sil" | grep -q 'libasan'; then
+  skip_counts "a sanitized build (valgrind cannot run AddressSanitizer programs)"
 else
-  echo "bench: no valgrind: the x86 instruction counts are left out" >&2
-  echo '{}' >"$tmp/counts.json"
+  "$root/tools/callgrind-counts.py" "$bin" --out "$tmp/counts.json" >/dev/null
 fi
 step "plant step"
 "$bin/pfr-bench-plant" >"$tmp/plant.json"

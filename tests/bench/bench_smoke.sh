@@ -17,9 +17,14 @@ for k in sil_real_time_factor sil_core_real_time_factor artic_sil_real_time_fact
   plant_steps_per_s \
   path_points_per_s report_s lcm_round_trips_per_s hil_ticks_per_s hil_vs_lcm \
   pil_ticks_per_s pil_cycles_per_tick_max pil_cycles_per_tick_mean sweep_runs_per_s \
-  sweep_speedup_jobs2 ctl_tick_instructions_m3_mean ctl_tick_instructions_m3_max \
-  ctl_tick_instructions_x86 plant_step_instructions_x86 sil_core_instructions_per_tick \
-  sil_instructions_per_tick; do
+  sweep_speedup_jobs2 ctl_tick_instructions_m3_mean ctl_tick_instructions_m3_max; do
   grep -q "\"$k\":" "$out" || { echo "bench_smoke: $k missing from $out" >&2; exit 1; }
 done
+# The x86 counts, or the reason they were left out (no valgrind; a sanitized build).
+if ! grep -q '"x86_instruction_counts_skipped":' "$out"; then
+  for k in ctl_tick_instructions_x86 plant_step_instructions_x86 sil_core_instructions_per_tick \
+    sil_instructions_per_tick; do
+    grep -q "\"$k\":" "$out" || { echo "bench_smoke: $k missing from $out" >&2; exit 1; }
+  done
+fi
 echo "bench_smoke: every benchmark ran ($out)"
