@@ -4,9 +4,10 @@
 # Usage: tools/bench.sh [BUILD_DIR [OUT_JSON]]   (default: build, BUILD_DIR/bench.json)
 # The LCM benchmarks run inside a private network namespace (tools/netns-run). The PIL benchmark
 # runs the circle (~100 s); PFR_BENCH_PIL_PATH=PATH runs another path instead (tests/bench: short).
+# The run-outputs benchmark runs helix-2 (333 601 ticks); PFR_BENCH_OUTPUTS_PATH=PATH another.
 set -euo pipefail
 if [ "${1:-}" = "--help" ] || [ "${1:-}" = "-h" ]; then
-  sed -n '2,5p' "$0" | sed 's/^# \{0,1\}//'
+  sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'
   exit 0
 fi
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -63,8 +64,43 @@ awk -v s1="$s1" -v s2="$s2" -v sn="$sn" -v runs="$runs" -v cores="$(nproc)" 'BEG
 pil_path=${PFR_BENCH_PIL_PATH:-circle}
 step "PIL lock-step ($pil_path) and ctl_tick on the Cortex-M3 under QEMU -icount (circle: ~100 s)"
 "$bin/pfr" run "$pil_path" --mode pil --no-report --quiet --out "$tmp/pil" 2>/dev/null
+outputs_path=${PFR_BENCH_OUTPUTS_PATH:-helix-2}
+step "run outputs: pfr run $outputs_path (velocity, 0.04 s) end to end with the default outputs, \
+pfr report of its log, and the same run with --log full --trace full"
+secs() { # wall seconds of a command, its output to stderr
+  local t0 t1
+  t0=$(date +%s.%N)
+  "$@" >&2
+  t1=$(date +%s.%N)
+  awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.4f", b - a }'
+}
+run_s=$(secs "$bin/pfr" run "$outputs_path" --method velocity --interval 0.04 -q --out "$tmp/outputs")
+report_s=$(secs "$bin/pfr" report "$tmp/outputs/run.lcmlog" --out "$tmp/outputs-report")
+"$bin/pfr" run "$outputs_path" --method velocity --interval 0.04 -q --no-report --log full \
+  --trace full --out "$tmp/outputs-full" >&2
+python3 - "$tmp" "$run_s" "$report_s" >"$tmp/outputs.json" <<'PY'
+import json, os, sys
+tmp, run_s, report_s = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+s = json.load(open(os.path.join(tmp, "outputs", "summary.json")))
+ticks = s["ticks"]
+def size(d, name=None):
+    d = os.path.join(tmp, d)
+    return sum(os.path.getsize(os.path.join(d, f)) for f in os.listdir(d) if name in (None, f))
+print(json.dumps({
+    "outputs_ticks": ticks,
+    "run_end_to_end_s": run_s,
+    "run_sim_s": s["wall_time_s"],
+    "run_end_to_end_over_sim": run_s / s["wall_time_s"],
+    "report_s": report_s,
+    "report_s_per_mtick": report_s / (ticks / 1e6),
+    "output_bytes_per_tick": size("outputs") / ticks,
+    "log_bytes_per_tick": size("outputs", "run.lcmlog") / ticks,
+    "log_full_bytes_per_tick": size("outputs-full", "run.lcmlog") / ticks,
+    "trace_full_bytes_per_tick": size("outputs-full", "trace.csv") / ticks}))
+PY
 "$bin/pfr-bench-merge" sil="$tmp/sil.json" plant="$tmp/plant.json" path="$tmp/path.json" \
-  report="$tmp/report.json" lcm="$tmp/lcm.json" sweep="$tmp/sweep.json" counts="$tmp/counts.json" --hil-summary "$tmp/hil/summary.json" \
+  report="$tmp/report.json" lcm="$tmp/lcm.json" sweep="$tmp/sweep.json" counts="$tmp/counts.json" outputs="$tmp/outputs.json" \
+  --hil-summary "$tmp/hil/summary.json" \
   --pil-summary "$tmp/pil/summary.json" >"$out"
 # fw_branch_coverage: the branch percentage of firmware/core + firmware/app (gcovr, as `make
 # coverage` reports it) from the firmware tests (^Fw: FwBranch*, FwAppBranch* and the others),

@@ -67,9 +67,10 @@ def frame(events, first_num=0):
 
 
 def ticks_of(events):
-    """Indices of the events of each tick (from a PFR_STATE to the next one)."""
+    """Indices of the events of each tick (from a PFR_STATE to the next one; in a commands log,
+    which has no PFR_STATE, from a PFR_COMMAND)."""
     starts = [i for i, (ch, _) in enumerate(events) if ch == "PFR_STATE"]
-    return starts
+    return starts or [i for i, (ch, _) in enumerate(events) if ch == "PFR_COMMAND"]
 
 
 def small_log(events, head, tail):
@@ -363,7 +364,8 @@ def main(argv):
         name = os.path.basename(os.path.normpath(run_dir))
         events = read_events(os.path.join(run_dir, "run.lcmlog"))
         eventlog_seeds(name, events)
-        mcu_seeds(name, events)
+        if name != "commands":  # a commands log has none of the MCU's sensor inputs
+            mcu_seeds(name, events)
         if name == "sil":
             link_seeds(events)
     return 0

@@ -123,8 +123,10 @@ class HostileLog : public ::testing::Test {
         char tmpl[] = "/tmp/pfr-test-hostile.XXXXXX";
         ASSERT_NE(mkdtemp(tmpl), nullptr);
         dir_ = tmpl;
+        // --log full: the damage below is done to truths and commands of a log that has both.
         const Result r =
-            sh(quote(kPfr) + " run linear-1 --no-report --out " + quote(dir_ + "/run"), dir_);
+            sh(quote(kPfr) + " run linear-1 --no-report --log full --out " + quote(dir_ + "/run"),
+               dir_);
         ASSERT_EQ(r.status, 0) << r.err;
         log_ = slurp(dir_ + "/run/run.lcmlog");
         ASSERT_GT(log_.size(), 1000u);

@@ -72,8 +72,10 @@ class LogReaderThrows : public ::testing::Test {
         char tmpl[] = "/tmp/pfr-test-log-reader.XXXXXX";
         ASSERT_NE(mkdtemp(tmpl), nullptr);
         dir_ = tmpl;
-        const std::string cmd =
-            "'" + kPfr + "' run linear-1 --no-report --out '" + dir_ + "/run' >/dev/null 2>&1";
+        // --log full: a log with truths, whose damaged ticks read_log skips (a commands log
+        // cannot be replayed past a missing tick; tests/run/test_log_levels.cpp).
+        const std::string cmd = "'" + kPfr + "' run linear-1 --no-report --log full --out '" +
+                                dir_ + "/run' >/dev/null 2>&1";
         const int st = std::system(cmd.c_str());
         ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << cmd;
         log_ = slurp(dir_ + "/run/run.lcmlog");

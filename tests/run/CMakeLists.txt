@@ -26,3 +26,4 @@ add_dependencies(test_run_cli pfr)
 # The PTOS servo profile on the simulated robot (SIL, in-process): steps against the time-optimal
 # bound, the velocity-method circle, a model KM wrong by 2x.
 pfr_gtest(test_run_ptos SOURCES test_ptos.cpp LIBS pfr_run)
+pfr_gtest(test_run_log_levels SOURCES test_log_levels.cpp LIBS pfr_run)

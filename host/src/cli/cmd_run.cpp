@@ -48,7 +48,9 @@ std::string mil3(const nlohmann::json &v) {
 // SIL: the session in this process, logging to OUT/run.lcmlog.
 pfr::run::RunMeta run_sil(const pfr::run::RunArgs &a, const pfr::run::RunSpec &spec) {
     pfr::run::EventLogWriter log(a.out + "/run.lcmlog");
-    pfr::run::Session session(spec);
+    pfr::run::RunSpec own = spec;
+    own.options.keep_trace = false; // the outputs are made from the log
+    pfr::run::Session session(own);
     pfr::run::log_run(session, log, a, "sil");
     const auto r = pfr::run::run_sil(session);
     log.close();
@@ -205,7 +207,9 @@ const bool registered = pfr::cli::add_command("run", [](CLI::App &app) {
         pfr::run::install_stop_handlers();
         auto meta = a->mode == "sil" ? run_sil(a->run, spec) : run_hil(a->run, a->quiet);
         meta.tolerance_mil = a->tolerance_mil;
-        const auto done = pfr::run::finish_run(a->run.out, meta, !a->no_report, links);
+        auto fo = pfr::run::finish_options(a->run, !a->no_report);
+        fo.links = links;
+        const auto done = pfr::run::finish_run(a->run.out, meta, fo);
         const auto &log = done.log;
         const auto &summary = done.summary;
         if (a->json) {

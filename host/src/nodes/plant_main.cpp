@@ -40,6 +40,7 @@ int main(int argc, char **argv) {
     pfr::run::HilOptions hil;
     try {
         spec = pfr::run::make_spec(a);
+        spec.options.keep_trace = false; // pfr run makes the outputs from the log
         hil = pfr::run::make_hil_options(a);
         pfr::run::prepare_output_dir(a.out);
     } catch (const std::exception &e) {
@@ -51,7 +52,14 @@ int main(int argc, char **argv) {
     try {
         pfr::run::EventLogWriter log(a.out + "/run.lcmlog");
         pfr::run::Session session(spec, hil.retransmit_s);
-        const pfr::run_info_t ri = pfr::run::log_run(session, log, a, a.log_mode);
+        pfr::run_info_t ri = pfr::run::log_run(session, log, a, a.log_mode);
+        if (!no_publish) {
+            // The bus carries every truth: a recording of it is a full log, whatever this
+            // plant's own file keeps (without them, a recording replays like a commands log).
+            auto j = nlohmann::json::parse(ri.options_json);
+            j["log_level"] = "full";
+            ri.options_json = j.dump();
+        }
         hil.run_info.resize(static_cast<size_t>(ri.getEncodedSize()));
         ri.encode(hil.run_info.data(), 0, static_cast<int>(hil.run_info.size()));
         hil.publish_truth = !no_publish;

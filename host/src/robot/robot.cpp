@@ -272,6 +272,7 @@ Robot parse(const std::string &toml_text, const std::string &file,
     }
     Reader r(file, root, overridden);
     rb.file = file;
+    rb.source = toml_text;
     rb.name = r.text("name");
     if (r.find("description") != nullptr) {
         rb.description = r.text("description");

@@ -172,8 +172,9 @@ void add_run_options(CLI::App *app, RunArgs &a) {
         ->capture_default_str();
     app->add_option("--max-ticks", a.max_ticks,
                     "refuse a run whose time limit (--max-time, or the one derived from the path) "
-                    "exceeds this many ticks; each tick costs ~443 B of log and ~290 B of "
-                    "trace.csv (the default: 200 s at 50 us, ~1.8 GB of log)")
+                    "exceeds this many ticks; each tick costs ~139 B of log (--log full: "
+                    "~443 B) and with --trace full ~290 B of trace.csv (the default: 200 s at "
+                    "50 us, ~0.56 GB of log)")
         ->check(CLI::Range(uint64_t{1000}, uint64_t{1} << 40))
         ->capture_default_str();
     app->add_flag("--adapt-km", a.adapt_km, "the listing's KM adaptation (off by default)");
@@ -193,6 +194,19 @@ void add_run_options(CLI::App *app, RunArgs &a) {
         ->check(kNotNegative)
         ->capture_default_str();
     app->add_option("--out", a.out, "output directory")->capture_default_str();
+    app->add_option("--log", a.log,
+                    "what OUT/run.lcmlog keeps: full (every message: the sensor states and the "
+                    "plant's truth too, ~443 B per tick), commands (the run's records and the "
+                    "MCU's drive commands, ~139 B per tick; readers replay the plant's truth from "
+                    "them, checked bit for bit against the run's end record) or none (no log "
+                    "kept)")
+        ->check(CLI::IsMember({"full", "commands", "none"}))
+        ->capture_default_str();
+    app->add_option("--trace", a.trace,
+                    "OUT/trace.csv: decimated (at most 10000 ticks, evenly spaced, with every "
+                    "waypoint advance), full (every tick, ~290 B each) or none")
+        ->check(CLI::IsMember({"decimated", "full", "none"}))
+        ->capture_default_str();
     app->add_option("--lcm-url", a.lcm_url,
                     "LCM URL: run on this network instead of a private namespace (HIL)");
 }
@@ -558,6 +572,8 @@ std::vector<std::string> plant_node_argv(const RunArgs &a) {
                                   num(a.dup),
                                   "--log-mode",
                                   a.log_mode,
+                                  "--log",
+                                  a.log,
                                   "--progress"};
     // Values left to the robot file stay unset, so the plant reads the same robot.
     const std::pair<const char *, double> opt_num[] = {
@@ -752,14 +768,27 @@ std::string options_json(const RunArgs &a, const RunSpec &spec) {
     if (a.points != 0) {
         j["points"] = a.points; // --points: the path was subsampled to this many waypoints
     }
+    // What the log keeps (log_level), and what replays the plant's truth when it has none.
+    j["log_level"] = log_level(a, spec);
+    j["replay"] = PlantReplay::replay_json(spec);
     return j.dump();
+}
+
+std::string log_level(const RunArgs &a, const RunSpec &spec) {
+    // A hand-built spec without a robot file has nothing to replay its plant from.
+    return a.log == "full" || !spec.robot ? "full" : "commands";
 }
 
 pfr::run_info_t log_run(Session &session, EventLogWriter &log, const RunArgs &a,
                         const std::string &mode) {
     // Event timestamps are the wall clock (as lcm-logger's), so a run's log lines up with other
-    // recordings; the simulated time stays in the messages (utime, t).
-    session.set_sink([&log](const std::string &ch, const std::vector<uint8_t> &b, int64_t) {
+    // recordings; the simulated time stays in the messages (utime, t). A commands log leaves out
+    // the sensor states and the truth (the bus still carries them).
+    const bool full = log_level(a, session.spec()) == "full";
+    session.set_sink([&log, full](const std::string &ch, const std::vector<uint8_t> &b, int64_t) {
+        if (!full && (ch == PFR_CH_TRUTH || ch == PFR_CH_STATE)) {
+            return;
+        }
         const auto now = std::chrono::system_clock::now().time_since_epoch();
         log.write(ch, b, std::chrono::duration_cast<std::chrono::microseconds>(now).count());
     });
@@ -772,7 +801,9 @@ pfr::run_info_t make_run_info(const RunArgs &a, const RunSpec &spec, const std::
     pfr::run_info_t ri{};
     ri.utime = 0;
     ri.run_id = spec.run_id;
-    ri.version = 3; // 2: waypoints_q, path_in, options_json.kinematics; 3: PFR_RUN_END last
+    // 2: waypoints_q, path_in, options_json.kinematics; 3: PFR_RUN_END last; 4: log_level and
+    // replay in options_json (a commands log has no PFR_TRUTH or PFR_STATE).
+    ri.version = 4;
     ri.path = a.path;
     ri.mode = mode;
     ri.robot = spec.robot ? spec.robot->name : std::string("cartesian");

@@ -322,6 +322,11 @@ void check_run_info_values(const pfr::run_info_t &ri, const std::string &where) 
 
 } // namespace
 
+// The PFR_COMMAND and PFR_TRUTH events' sizes: LCM's 28 bytes of framing, the channel name, the
+// message (8 bytes of fingerprint, then its fields: both messages' encoded sizes are fixed).
+constexpr uint64_t kMinCommandEvent = 28 + sizeof(PFR_CH_COMMAND) - 1 + 100;
+constexpr uint64_t kMinTruthEvent = 28 + sizeof(PFR_CH_TRUTH) - 1 + 8 + 8 + 8 + 8 + 1 + 18 * 8;
+
 LogContents read_log(const std::string &path) {
     struct stat st {};
     if (stat(path.c_str(), &st) != 0) {
@@ -341,7 +346,8 @@ LogContents read_log(const std::string &path) {
     int64_t next_tick = 0;
     uint64_t hash = kCommandHashInit;
     std::unique_ptr<kinematics::Kinematics> kin;
-    pfr::drive_command_t pending{}; // the command for next_tick, waiting for its truth
+    std::unique_ptr<PlantReplay> replay; // a commands log's plant
+    pfr::drive_command_t pending{};      // the command for next_tick, waiting for its truth
     bool have_pending = false;
     uint64_t pending_event = 0;         // its event number
     std::vector<uint8_t> pending_bytes; // and its data, for the log hash
@@ -356,6 +362,63 @@ LogContents read_log(const std::string &path) {
             out.first_skipped = where(event) + ": " + why;
         }
         out.skipped_events++;
+    };
+    // A command and its tick's truth (logged, or replayed): one trace sample, its advances.
+    const auto take = [&](const pfr::drive_command_t &c, uint64_t c_event,
+                          const std::vector<uint8_t> &c_bytes, const pfr::plant_truth_t &t,
+                          const std::vector<uint8_t> &t_bytes) {
+        // Each waypoint completes once: more completions than the run has waypoints is a
+        // corrupt log (and would grow the advances without bound).
+        if (static_cast<uint64_t>(c.done_count) >
+            static_cast<uint64_t>(out.info.num_waypoints) - out.done_order.size()) {
+            throw LogError(where(c_event) + ": PFR_COMMAND done_count " +
+                           std::to_string(c.done_count) + " after " +
+                           std::to_string(out.done_order.size()) +
+                           " completed: more than the run's num_waypoints " +
+                           std::to_string(out.info.num_waypoints));
+        }
+        out.gap_ticks += static_cast<uint64_t>(c.tick - next_tick);
+        next_tick = c.tick;
+        hash = command_hash_add(hash, c.volt);
+        log_hash = fnv1a_add(log_hash, c_bytes.data(), c_bytes.size());
+        log_hash = fnv1a_add(log_hash, t_bytes.data(), t_bytes.size());
+        TraceSample s;
+        s.tick = static_cast<uint64_t>(c.tick);
+        s.t = t.t;
+        for (size_t j = 0; j < 3; j++) {
+            s.ref_q[j] = fixq::to_double(c.ref[j]);
+            s.model_q[j] = fixq::to_double(c.model_pos[j]);
+            s.joint_q[j] = t.joint_pos[j];
+            s.joint_vel[j] = t.joint_vel[j];
+            s.tip_in[j] = t.tip_pos[j];
+            s.tip_vel_in_s[j] = t.tip_vel[j];
+            s.volt[j] = t.volt[j];
+            s.current_a[j] = t.current[j];
+        }
+        const auto tip_of = [&kin](const Vec3 &q) {
+            const Eigen::Vector3d v = kin->to_tip(Eigen::Vector3d(q[0], q[1], q[2]));
+            return Vec3{v[0], v[1], v[2]};
+        };
+        s.ref_in = tip_of(s.ref_q);
+        s.model_in = tip_of(s.model_q);
+        s.wp_index = c.wp_index < 0 ? UINT32_MAX : static_cast<uint32_t>(c.wp_index);
+        out.trace.samples.push_back(s);
+        for (int32_t i = 0; i < c.done_count; i++) {
+            const auto idx = static_cast<uint32_t>(c.done_first + i);
+            out.done_order.push_back(idx);
+            Advance a;
+            a.index = idx;
+            a.tick = s.tick;
+            a.t = s.t;
+            a.waypoint_in = out.trace.waypoints_in[idx];
+            a.waypoint_q = out.trace.waypoints_q[idx];
+            a.tip_in = s.tip_in;
+            a.joint_q = s.joint_q;
+            a.model_q = s.model_q;
+            out.trace.advances.push_back(a);
+        }
+        out.final_state = mcu_state_name(c.state);
+        next_tick++;
     };
     RawEvent ev;
     FrameReader::Next got = FrameReader::Next::kEnd;
@@ -379,13 +442,38 @@ LogContents read_log(const std::string &path) {
             check_run_info_values(out.info, where(ev.index));
             have_info = true;
             info_event = ev.index;
+            nlohmann::json opts;
             try {
-                const auto opts = nlohmann::json::parse(out.info.options_json);
+                opts = nlohmann::json::parse(out.info.options_json);
                 kin = kinematics_from_json(opts.at("kinematics"));
             } catch (const std::exception &e) {
                 throw LogError(where(ev.index) +
                                ": PFR_RUN_INFO: no usable kinematics in options_json (" + e.what() +
                                ")");
+            }
+            // A commands log (version 4 on): the plant's truth is replayed from the commands.
+            const auto level = opts.value("log_level", nlohmann::json("full"));
+            if (level != "full" && level != "commands") {
+                throw LogError(where(ev.index) + ": PFR_RUN_INFO: options_json log_level " +
+                               level.dump() + " is not full or commands");
+            }
+            out.level = level.get<std::string>();
+            // Every tick takes a PFR_COMMAND event (and in a full log its PFR_TRUTH): the samples
+            // fit in what the file's size holds, reserved up to 2^20 (address space, touched as
+            // they are filled) rather than grown by copying.
+            const uint64_t per_tick = kMinCommandEvent + (out.level == "full" ? kMinTruthEvent : 0);
+            out.trace.samples.reserve(static_cast<size_t>(
+                std::min<uint64_t>(static_cast<uint64_t>(st.st_size) / per_tick + 1, 1u << 20)));
+            if (out.level == "commands") {
+                try {
+                    replay = std::make_unique<PlantReplay>(opts.value("replay", nlohmann::json()),
+                                                           out.info.tick_s);
+                } catch (const std::exception &e) {
+                    throw LogError(where(ev.index) +
+                                   ": PFR_RUN_INFO: a commands log whose plant cannot be "
+                                   "replayed: " +
+                                   e.what());
+                }
             }
             out.trace.name = out.info.path;
             out.trace.tick_s = out.info.tick_s;
@@ -494,13 +582,29 @@ LogContents read_log(const std::string &path) {
                     std::to_string(cmd.done_count) + " not within the " + std::to_string(nw) +
                     " waypoints");
             }
+            if (replay) {
+                // A commands log: the truth of this tick is the replayed plant's, then the
+                // command moves it on. Nothing can stand in for a missing tick's voltages.
+                if (cmd.tick != next_tick) {
+                    bad("tick " + std::to_string(cmd.tick) + " where tick " +
+                        std::to_string(next_tick) +
+                        " was due: a commands log replays the plant from every tick's command");
+                }
+                const pfr::plant_truth_t t =
+                    replay->truth(static_cast<uint64_t>(cmd.tick), cmd.volt);
+                std::vector<uint8_t> tb(static_cast<size_t>(t.getEncodedSize()));
+                t.encode(tb.data(), 0, static_cast<int>(tb.size()));
+                take(cmd, ev.index, ev.data, t, tb);
+                replay->step(static_cast<uint64_t>(cmd.tick), cmd.volt);
+                continue;
+            }
             // Applied when its tick's truth comes: in the plant's log the next event; in an
             // lcm-logger recording of the bus, after whatever else was published meanwhile.
             pending = cmd;
             have_pending = true;
             pending_event = ev.index;
             pending_bytes = ev.data;
-        } else if (ch == PFR_CH_TRUTH) {
+        } else if (ch == PFR_CH_TRUTH && !replay) {
             pfr::plant_truth_t t{};
             if (t.decode(data, 0, len) < 0) {
                 skip(ev.index, "PFR_TRUTH does not decode");
@@ -517,60 +621,8 @@ LogContents read_log(const std::string &path) {
             if (!std::isfinite(t.t)) {
                 throw LogError(where(ev.index) + ": PFR_TRUTH t " + num(t.t) + " is not finite");
             }
-            const pfr::drive_command_t &c = pending;
             have_pending = false;
-            // Each waypoint completes once: more completions than the run has waypoints is a
-            // corrupt log (and would grow the advances without bound).
-            if (static_cast<uint64_t>(c.done_count) >
-                static_cast<uint64_t>(out.info.num_waypoints) - out.done_order.size()) {
-                throw LogError(where(pending_event) + ": PFR_COMMAND done_count " +
-                               std::to_string(c.done_count) + " after " +
-                               std::to_string(out.done_order.size()) +
-                               " completed: more than the run's num_waypoints " +
-                               std::to_string(out.info.num_waypoints));
-            }
-            out.gap_ticks += static_cast<uint64_t>(c.tick - next_tick);
-            next_tick = c.tick;
-            hash = command_hash_add(hash, c.volt);
-            log_hash = fnv1a_add(log_hash, pending_bytes.data(), pending_bytes.size());
-            log_hash = fnv1a_add(log_hash, ev.data.data(), ev.data.size());
-            TraceSample s;
-            s.tick = static_cast<uint64_t>(c.tick);
-            s.t = t.t;
-            for (size_t j = 0; j < 3; j++) {
-                s.ref_q[j] = fixq::to_double(c.ref[j]);
-                s.model_q[j] = fixq::to_double(c.model_pos[j]);
-                s.joint_q[j] = t.joint_pos[j];
-                s.joint_vel[j] = t.joint_vel[j];
-                s.tip_in[j] = t.tip_pos[j];
-                s.tip_vel_in_s[j] = t.tip_vel[j];
-                s.volt[j] = t.volt[j];
-                s.current_a[j] = t.current[j];
-            }
-            const auto tip_of = [&kin](const Vec3 &q) {
-                const Eigen::Vector3d v = kin->to_tip(Eigen::Vector3d(q[0], q[1], q[2]));
-                return Vec3{v[0], v[1], v[2]};
-            };
-            s.ref_in = tip_of(s.ref_q);
-            s.model_in = tip_of(s.model_q);
-            s.wp_index = c.wp_index < 0 ? UINT32_MAX : static_cast<uint32_t>(c.wp_index);
-            out.trace.samples.push_back(s);
-            for (int32_t i = 0; i < c.done_count; i++) {
-                const auto idx = static_cast<uint32_t>(c.done_first + i);
-                out.done_order.push_back(idx);
-                Advance a;
-                a.index = idx;
-                a.tick = s.tick;
-                a.t = s.t;
-                a.waypoint_in = out.trace.waypoints_in[idx];
-                a.waypoint_q = out.trace.waypoints_q[idx];
-                a.tip_in = s.tip_in;
-                a.joint_q = s.joint_q;
-                a.model_q = s.model_q;
-                out.trace.advances.push_back(a);
-            }
-            out.final_state = mcu_state_name(c.state);
-            next_tick++;
+            take(pending, pending_event, pending_bytes, t, ev.data);
         }
     }
     const bool part =

@@ -110,7 +110,8 @@ void add_files(pfr::report::Options &o, const std::string &run_dir, const std::s
     namespace fs = std::filesystem;
     const std::pair<const char *, const char *> files[] = {
         {"run.lcmlog", "the LCM event log (lcm-logplayer; pfr report reads it)"},
-        {"trace.csv", "every tick: reference, model, tip, velocity, volts, currents, joints"},
+        {"trace.csv", "the ticks (every tick with --trace full): reference, model, tip, velocity, "
+                      "volts, currents, joints"},
         {"summary.json", "the summary as the run wrote it"},
         {"plant.json", "the plant node's result and link counters"},
         {"pil.json", "pfr-pil's counters"}};
@@ -134,14 +135,28 @@ void add_files(pfr::report::Options &o, const std::string &run_dir, const std::s
 }
 } // namespace
 
-Finished finish_run(const std::string &dir, const RunMeta &meta, bool report, const Links &links) {
+FinishOptions finish_options(const RunArgs &a, bool report) {
+    FinishOptions o;
+    o.report = report;
+    o.trace = a.trace;
+    o.keep_log = a.log != "none";
+    return o;
+}
+
+Finished finish_run(const std::string &dir, const RunMeta &meta, const FinishOptions &o) {
     Finished f;
-    f.log = read_log(dir + "/run.lcmlog");
+    const std::string log = dir + "/run.lcmlog";
+    f.log = read_log(log);
+    if (!o.keep_log) {
+        std::remove(log.c_str()); // --log none: read, then gone (the report links no log)
+    }
     f.summary = make_summary(f.log, meta);
-    write_trace_csv(dir + "/trace.csv", f.log.trace);
+    if (o.trace != "none") {
+        write_trace_csv(dir + "/trace.csv", f.log.trace, o.trace == "full" ? 0 : kTraceCsvRows);
+    }
     write_file_atomic(dir + "/summary.json", f.summary.dump(2) + "\n");
-    if (report) {
-        render_report(f.log, f.summary, dir, links, dir);
+    if (o.report) {
+        render_report(f.log, f.summary, dir, o.links, dir);
     }
     return f;
 }

@@ -4,6 +4,7 @@
 
 #include "pfr/common/atomic_write.hpp"
 
+#include <charconv>
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -493,38 +494,86 @@ void write_file_atomic(const std::string &path, const std::string &text) {
     pfr::io::write_file_atomic(path, text, ".part"); // pfr::io::WriteError is a runtime_error
 }
 
-void write_trace_csv(const std::string &path, const Trace &trace) {
+namespace {
+// A value as printf's "%.<precision>f" writes it (std::to_chars: the same digits, no locale).
+void put_fixed(std::string &row, double v, int precision) {
+    char b[400]; // the widest double in fixed notation with 7 decimals: ~317 characters
+    const auto r = std::to_chars(b, b + sizeof b, v, std::chars_format::fixed, precision);
+    row.append(b, r.ec == std::errc() ? r.ptr : b);
+    row += ',';
+}
+} // namespace
+
+std::vector<size_t> trace_csv_rows(const Trace &trace, size_t max_rows) {
+    const size_t n = trace.samples.size();
+    std::vector<size_t> rows;
+    if (max_rows == 0 || n <= max_rows) {
+        rows.resize(n);
+        for (size_t i = 0; i < n; i++) {
+            rows[i] = i;
+        }
+        return rows;
+    }
+    // Every k-th sample from the first, the last, and each advance's sample (by tick: samples
+    // are in tick order), merged in order.
+    const size_t k = (n + max_rows - 1) / max_rows;
+    size_t a = 0;
+    for (size_t i = 0; i < n; i++) {
+        const uint64_t tick = trace.samples[i].tick;
+        bool keep = i % k == 0 || i + 1 == n;
+        while (a < trace.advances.size() && trace.advances[a].tick < tick) {
+            a++;
+        }
+        keep = keep || (a < trace.advances.size() && trace.advances[a].tick == tick);
+        if (keep) {
+            rows.push_back(i);
+        }
+    }
+    return rows;
+}
+
+void write_trace_csv(const std::string &path, const Trace &trace, size_t max_rows) {
     pfr::io::AtomicWriter w(path, ".part"); // whole or absent; a device or FIFO written through
     w.write("tick,t_s,ref_x_in,ref_y_in,ref_z_in,model_x_in,model_y_in,model_z_in,"
             "tip_x_in,tip_y_in,tip_z_in,vel_x_in_s,vel_y_in_s,vel_z_in_s,"
             "volt_x,volt_y,volt_z,current_x_a,current_y_a,current_z_a,waypoint,"
             "ref_q1_rad,ref_q2_rad,ref_q3_rad,model_q1_rad,model_q2_rad,model_q3_rad,"
             "q1_rad,q2_rad,q3_rad\n");
-    std::vector<char> row(1024);
-    for (const auto &s : trace.samples) {
-        for (;;) {
-            const int n = std::snprintf(
-                row.data(), row.size(),
-                "%" PRIu64 ",%.6f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.5f,%.5f,"
-                "%.5f,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%ld,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,%.7f,"
-                "%.7f,%.7f\n",
-                s.tick, s.t, s.ref_in[0], s.ref_in[1], s.ref_in[2], s.model_in[0], s.model_in[1],
-                s.model_in[2], s.tip_in[0], s.tip_in[1], s.tip_in[2], s.tip_vel_in_s[0],
-                s.tip_vel_in_s[1], s.tip_vel_in_s[2], s.volt[0], s.volt[1], s.volt[2],
-                s.current_a[0], s.current_a[1], s.current_a[2],
-                s.wp_index == UINT32_MAX ? -1L : static_cast<long>(s.wp_index), s.ref_q[0],
-                s.ref_q[1], s.ref_q[2], s.model_q[0], s.model_q[1], s.model_q[2], s.joint_q[0],
-                s.joint_q[1], s.joint_q[2]);
-            if (n < 0) {
-                throw std::runtime_error(path + ": cannot format a row");
+    std::string buf;
+    buf.reserve(1 << 16);
+    for (const size_t i : trace_csv_rows(trace, max_rows)) {
+        const TraceSample &s = trace.samples[i];
+        buf += std::to_string(s.tick);
+        buf += ',';
+        put_fixed(buf, s.t, 6);
+        for (const auto *v : {&s.ref_in, &s.model_in, &s.tip_in}) {
+            for (double x : *v) {
+                put_fixed(buf, x, 7);
             }
-            if (static_cast<std::size_t>(n) < row.size()) {
-                w.write(row.data(), static_cast<std::size_t>(n));
-                break;
+        }
+        for (double x : s.tip_vel_in_s) {
+            put_fixed(buf, x, 5);
+        }
+        for (double x : s.volt) {
+            put_fixed(buf, x, 4);
+        }
+        for (double x : s.current_a) {
+            put_fixed(buf, x, 5);
+        }
+        buf += s.wp_index == UINT32_MAX ? std::string("-1") : std::to_string(s.wp_index);
+        buf += ',';
+        for (const auto *v : {&s.ref_q, &s.model_q, &s.joint_q}) {
+            for (double x : *v) {
+                put_fixed(buf, x, 7);
             }
-            row.resize(static_cast<std::size_t>(n) + 1); // a value of hundreds of digits
+        }
+        buf.back() = '\n';
+        if (buf.size() >= (1 << 16) - 2048) {
+            w.write(buf.data(), buf.size());
+            buf.clear();
         }
     }
+    w.write(buf.data(), buf.size());
     w.commit();
 }
 

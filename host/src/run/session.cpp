@@ -261,16 +261,30 @@ uint64_t tick_limit(const RunSpec &spec, const std::vector<int32_t> &ticks) {
         char msg[512];
         std::snprintf(msg, sizeof msg,
                       "--max-ticks: this run may take up to %.0f ticks (%.6g s of simulated time "
-                      "at %g s per tick%s): about %.1f GB of run.lcmlog and %.1f GB of trace.csv; "
+                      "at %g s per tick%s): about %.1f GB of run.lcmlog (%.1f GB with --log "
+                      "full), %.1f GB of trace.csv with --trace full; "
                       "the cap is %llu ticks: raise it with --max-ticks, or lower --max-time",
                       n, n * o.tick_s, o.tick_s,
                       o.max_time_s > 0.0 ? ", --max-time" : ", the limit derived from the path",
-                      n * kLogBytesPerTick / 1e9, n * kTraceCsvBytesPerTick / 1e9,
+                      n * kCommandsLogBytesPerTick / 1e9, n * kLogBytesPerTick / 1e9,
+                      n * kTraceCsvBytesPerTick / 1e9,
                       static_cast<unsigned long long>(o.max_ticks));
         throw std::invalid_argument(msg);
     }
     return static_cast<uint64_t>(n);
 }
+
+namespace {
+// Tick `tick`'s command applied to the plant, as Session::on_command applies it.
+plant::StepStatus apply_volts(const plant::Arm &arm, plant::CartesianState &s,
+                              const int32_t *volt_q16, uint64_t tick, double tick_s, int substeps) {
+    Eigen::Vector3d v;
+    for (int j = 0; j < 3; j++) {
+        v[j] = fixq::to_double(volt_q16[j]);
+    }
+    return arm.step(s, v, tick_s, static_cast<double>(tick) * tick_s, substeps);
+}
+} // namespace
 
 Session::Session(const RunSpec &spec, double retransmit_s)
     : spec_(spec), kin_(make_kinematics(spec)), arm_(make_arm(spec)), joints_(convert_path(spec)),
@@ -388,12 +402,8 @@ bool Session::on_command(const pfr::drive_command_t &cmd) {
     // FNV-1a 64 over every command's voltages (raw Q15.16, little-endian), in tick order.
     hash_ = command_hash_add(hash_, cmd.volt);
 
-    Eigen::Vector3d v;
-    for (int j = 0; j < 3; j++) {
-        v[j] = fixq::to_double(cmd.volt[j]);
-    }
-    const double t = sim_time_s();
-    const auto st = arm_->step(state_, v, spec_.options.tick_s, t, spec_.options.plant_substeps);
+    const auto st = apply_volts(*arm_, state_, cmd.volt, tick_, spec_.options.tick_s,
+                                spec_.options.plant_substeps);
     tick_++;
     sensors_ = plant::read(state_, spec_.sensors, rng_);
     if (st != plant::StepStatus::kOk) {
@@ -446,23 +456,91 @@ std::vector<uint8_t> Session::log_end() {
     return b;
 }
 
-void Session::record(const pfr::drive_command_t &cmd) {
-    const Eigen::Vector3d tip = kin_->to_tip(state_.theta);
-    const Eigen::Vector3d tipv = kin_->tip_velocity(state_.theta, state_.omega);
-    if (sink_ || tap_) {
-        pfr::plant_truth_t tr{};
-        tr.utime = sim_utime();
-        tr.tick = static_cast<int64_t>(tick_);
-        tr.t = sim_time_s();
-        tr.num_joints = 3;
-        for (int j = 0; j < 3; j++) {
-            tr.joint_pos[j] = state_.theta[j];
-            tr.joint_vel[j] = state_.omega[j];
-            tr.current[j] = state_.current[j];
-            tr.volt[j] = fixq::to_double(cmd.volt[j]);
-            tr.tip_pos[j] = tip[j];
-            tr.tip_vel[j] = tipv[j];
+pfr::plant_truth_t truth_message(const kinematics::Kinematics &kin, const plant::CartesianState &s,
+                                 const int32_t *volt_q16, uint64_t tick, double tick_s) {
+    const Eigen::Vector3d tip = kin.to_tip(s.theta);
+    const Eigen::Vector3d tipv = kin.tip_velocity(s.theta, s.omega);
+    pfr::plant_truth_t tr{};
+    tr.t = static_cast<double>(tick) * tick_s;
+    tr.utime = static_cast<int64_t>(std::llround(tr.t * 1e6));
+    tr.tick = static_cast<int64_t>(tick);
+    tr.num_joints = 3;
+    for (int j = 0; j < 3; j++) {
+        tr.joint_pos[j] = s.theta[j];
+        tr.joint_vel[j] = s.omega[j];
+        tr.current[j] = s.current[j];
+        tr.volt[j] = fixq::to_double(volt_q16[j]);
+        tr.tip_pos[j] = tip[j];
+        tr.tip_vel[j] = tipv[j];
+    }
+    return tr;
+}
+
+PlantReplay::PlantReplay(const nlohmann::json &replay, double tick_s) : tick_s_(tick_s) {
+    if (!replay.is_object()) {
+        throw std::invalid_argument("no replay record");
+    }
+    const auto str = [&replay](const char *k) {
+        if (!replay.contains(k) || !replay[k].is_string()) {
+            throw std::invalid_argument(std::string("replay.") + k + ": missing or not a string");
         }
+        return replay[k].get<std::string>();
+    };
+    std::vector<std::string> sets;
+    if (!replay.contains("robot_set") || !replay["robot_set"].is_array()) {
+        throw std::invalid_argument("replay.robot_set: missing or not an array");
+    }
+    for (const auto &v : replay["robot_set"]) {
+        if (!v.is_string()) {
+            throw std::invalid_argument("replay.robot_set: not an array of strings");
+        }
+        sets.push_back(v.get<std::string>());
+    }
+    const auto &q = replay.value("start_q", nlohmann::json());
+    if (!q.is_array() || q.size() != 3) {
+        throw std::invalid_argument("replay.start_q: want 3 numbers");
+    }
+    for (size_t j = 0; j < 3; j++) {
+        if (!q[j].is_number() || !std::isfinite(q[j].get<double>())) {
+            throw std::invalid_argument("replay.start_q: want 3 finite numbers");
+        }
+        state_.theta[static_cast<int>(j)] = q[j].get<double>();
+    }
+    const auto &n = replay.value("substeps", nlohmann::json());
+    if (!n.is_number_integer() || n.get<int64_t>() < 1 || n.get<int64_t>() > 1000) {
+        throw std::invalid_argument("replay.substeps: want an integer in [1, 1000]");
+    }
+    substeps_ = n.get<int>();
+    if (!(std::isfinite(tick_s) && tick_s > 0)) {
+        throw std::invalid_argument("tick_s: not a positive number");
+    }
+    const robot::Robot rb = robot::parse(str("robot_toml"), str("robot_file"), sets);
+    kin_ = rb.make_kinematics();
+    arm_ = rb.make_arm();
+}
+
+plant::StepStatus PlantReplay::step(uint64_t tick, const int32_t *volt_q16) {
+    return apply_volts(*arm_, state_, volt_q16, tick, tick_s_, substeps_);
+}
+
+nlohmann::json PlantReplay::replay_json(const RunSpec &spec) {
+    if (!spec.robot) {
+        return nullptr;
+    }
+    const kinematics::JointPath jp = convert_path(spec);
+    return {{"robot_toml", spec.robot->source},
+            {"robot_file", spec.robot->file},
+            {"robot_set", spec.robot->overrides},
+            {"start_q", {jp.start_q[0], jp.start_q[1], jp.start_q[2]}},
+            {"substeps", spec.options.plant_substeps}};
+}
+
+void Session::record(const pfr::drive_command_t &cmd) {
+    const pfr::plant_truth_t tr =
+        truth_message(*kin_, state_, cmd.volt, tick_, spec_.options.tick_s);
+    const Vec3 tip{tr.tip_pos[0], tr.tip_pos[1], tr.tip_pos[2]};
+    const Vec3 tipv{tr.tip_vel[0], tr.tip_vel[1], tr.tip_vel[2]};
+    if (sink_ || tap_) {
         // The applied command's bytes as logged (the port logged this same message), then its
         // truth's: what a reader pairs up, so PFR_RUN_END's log_hash checks every tick.
         encode(cmd, scratch_);
@@ -472,7 +550,7 @@ void Session::record(const pfr::drive_command_t &cmd) {
         emit(PFR_CH_TRUTH, scratch_);
     }
     // trace_stride_ is a power of two (it only ever doubles), so the mask is the modulo.
-    if ((tick_ & (trace_stride_ - 1u)) != 0) {
+    if (!spec_.options.keep_trace || (tick_ & (trace_stride_ - 1u)) != 0) {
         return;
     }
     if (trace_.samples.capacity() == 0) {
@@ -491,8 +569,8 @@ void Session::record(const pfr::drive_command_t &cmd) {
         s.model_q[j] = fixq::to_double(cmd.model_pos[j]);
         s.joint_q[j] = state_.theta[jj];
         s.joint_vel[j] = state_.omega[jj];
-        s.tip_in[j] = tip[jj];
-        s.tip_vel_in_s[j] = tipv[jj];
+        s.tip_in[j] = tip[j];
+        s.tip_vel_in_s[j] = tipv[j];
         s.volt[j] = fixq::to_double(cmd.volt[j]);
         s.current_a[j] = state_.current[jj];
     }

@@ -143,6 +143,7 @@ SweepRow run_one(const SweepGrid &g, std::size_t index, const std::string &repor
         const std::string dir = reports_dir + "/" + rel;
         prepare_run_dir(dir);
         EventLogWriter log(dir + "/run.lcmlog");
+        spec.options.keep_trace = false; // the outputs are made from the log
         Session s(spec);
         log_run(s, log, a, "sil");
         const RunResult r = run_sil(s);
@@ -151,7 +152,7 @@ SweepRow run_one(const SweepGrid &g, std::size_t index, const std::string &repor
         meta.message = r.message;
         meta.wall_time_s = r.wall_time_s;
         meta.plant_hash = r.command_hash;
-        sum = finish_run(dir, meta, true).summary;
+        sum = finish_run(dir, meta, finish_options(a, true)).summary;
         row.report = rel + "/index.html";
     }
     row.outcome = meta.outcome;

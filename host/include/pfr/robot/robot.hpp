@@ -72,6 +72,9 @@ struct Robot {
     plant::CartesianOptions cartesian;        // cartesian plant
     plant::ArticulatedOptions articulated;    // articulated plant
     std::vector<std::string> overrides;       // the --set KEY=VALUE applied, in order
+    // The TOML text it was parsed from, before the overrides: parse(source, file, overrides) is
+    // this robot again (a commands-only run log carries it, to replay the plant).
+    std::string source;
 
     std::unique_ptr<kinematics::Kinematics> make_kinematics() const;
     std::unique_ptr<plant::Arm> make_arm() const;

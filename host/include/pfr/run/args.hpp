@@ -57,6 +57,14 @@ struct RunArgs {
     double tach_noise = 0.0;      // rad/s, standard deviation
     uint64_t sensor_seed = 1;     // seed of the sensor noise
     std::string out = "out/run";
+    // --log: what OUT/run.lcmlog keeps. full: every message (~443 B per tick); commands: the
+    // run's records and the MCU's commands (~139 B per tick), the plant's truth replayed from
+    // them when read (PlantReplay, checked against PFR_RUN_END's log hash); none: no log kept
+    // (the commands log is written while the run goes and removed once its outputs are).
+    std::string log = "commands";
+    // --trace: OUT/trace.csv's rows. decimated: at most kTraceCsvRows ticks, evenly spaced, the
+    // first and last and every waypoint advance among them; full: every tick; none: no file.
+    std::string trace = "decimated";
     std::string lcm_url;
     int32_t run_id = 0; // 0: a fresh one per run (a long-lived pfr-mcu tells runs apart by it)
     // HIL node options.
@@ -131,7 +139,11 @@ std::vector<std::string> ineffective_options(const RunArgs &a, const std::string
 std::vector<std::string> plant_node_argv(const RunArgs &a);
 // The run's options as JSON (for run_info_t and summary.json's "config").
 std::string options_json(const RunArgs &a, const RunSpec &spec);
-// Sends every message of `session` to `log`, starting with the run_info_t record (mode sil/hil).
+// What a run's log keeps: "full" for --log full and for a spec without a robot (nothing to
+// replay its plant from), else "commands" (--log none writes a commands log and removes it).
+std::string log_level(const RunArgs &a, const RunSpec &spec);
+// Sends the messages of `session` to `log` (every one, or log_level's "commands": all but
+// PFR_TRUTH and PFR_STATE), starting with the run_info_t record (mode sil/hil).
 // Returns the PFR_RUN_INFO record it logged (the HIL plant publishes the same on the bus).
 pfr::run_info_t log_run(Session &session, EventLogWriter &log, const RunArgs &a,
                         const std::string &mode);

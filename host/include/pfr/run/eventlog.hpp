@@ -72,6 +72,9 @@ struct LogContents {
     bool have_end = false;
     pfr::run_end_t end{};
     uint64_t log_hash = 0; // FNV-1a 64 over each applied command's and truth's bytes
+    // What the log keeps (options_json's log_level, version 4 on; "full" before): "full", or
+    // "commands", whose truth read_log replays from the commands (PlantReplay).
+    std::string level = "full";
 };
 
 // The MCU's sequencer state as the log and summary name it: idle, running, done, fault ("?").

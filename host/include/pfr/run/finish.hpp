@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "pfr/run/args.hpp"
 #include "pfr/run/outputs.hpp"
 
 namespace pfr::run {
@@ -17,8 +18,15 @@ struct Finished {
 };
 // `links`: (text, href) pairs listed in index.html ("See also"), e.g. a related run's report.
 using Links = std::vector<std::pair<std::string, std::string>>;
-Finished finish_run(const std::string &dir, const RunMeta &meta, bool report,
-                    const Links &links = {});
+struct FinishOptions {
+    bool report = true;              // the figures and index.html
+    std::string trace = "decimated"; // trace.csv: decimated, full or none (RunArgs::trace)
+    bool keep_log = true;            // false (--log none): DIR/run.lcmlog removed once read
+    Links links;
+};
+Finished finish_run(const std::string &dir, const RunMeta &meta, const FinishOptions &o);
+// The options of `pfr run` that finish_run takes (--trace, --log none).
+FinishOptions finish_options(const RunArgs &a, bool report);
 
 // Renders the figures, CSVs and index.html of a run log into out_dir: the verdict and headline
 // figures of `summary` first, the tip's tolerance guides at summary's tolerance_mil, links to the

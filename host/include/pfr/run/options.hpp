@@ -23,8 +23,10 @@ const char *to_string(ServoProfile p);
 
 // The default cap on a run's ticks (RunOptions::max_ticks, pfr run --max-ticks).
 inline constexpr uint64_t kDefaultMaxTicks = 4000000;
-// What one tick costs, bytes, as measured on the circle (run.lcmlog, trace.csv): for estimates.
+// What one tick costs, bytes, as measured on the circle (run.lcmlog with --log full and with the
+// default --log commands, trace.csv with --trace full): for estimates.
 inline constexpr double kLogBytesPerTick = 443.0;
+inline constexpr double kCommandsLogBytesPerTick = 139.0;
 inline constexpr double kTraceCsvBytesPerTick = 290.0;
 
 struct RunOptions {
@@ -61,10 +63,14 @@ struct RunOptions {
     // off, every waypoint takes interval_s (the thesis).
     double max_dv_in_s = 0.0;
     // The most ticks a run may take (its time limit in ticks, checked before it starts): each
-    // tick costs ~443 bytes of log, ~290 of trace.csv and ~450 of memory when the log is read
-    // back, so the default 4e6 (200 s at 50 us) is ~1.8 GB of log (issue 16, finding 2).
+    // tick costs ~139 bytes of log (--log full: ~443), with --trace full ~290 of trace.csv, and
+    // ~250 of memory when the log is read back, so the default 4e6 (200 s at 50 us) is ~0.56 GB
+    // of log (issue 16, finding 2).
     uint64_t max_ticks = kDefaultMaxTicks;
     uint64_t trace_cap = 200000; // most trace samples kept (decimated evenly beyond), >= 1000
+    // Whether the Session keeps its own trace samples (its advances it always keeps): false
+    // where the run's log is read back for the outputs instead (pfr run, pfr-plant).
+    bool keep_trace = true;
 };
 
 // Throws std::invalid_argument naming the option ("--tv: ...") when a value is out of range.

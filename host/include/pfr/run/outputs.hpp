@@ -72,7 +72,14 @@ std::vector<std::string> prepare_run_dir(const std::string &dir,
 // and the system's error.
 void write_file_atomic(const std::string &path, const std::string &text);
 
-// trace.csv: one row per tick (t, ref, model, tip, tip velocity, volts, currents, waypoint).
-void write_trace_csv(const std::string &path, const Trace &trace);
+// trace.csv's default row limit (--trace decimated).
+inline constexpr size_t kTraceCsvRows = 10000;
+// The samples trace.csv writes: all when max_rows is 0 or not fewer than the samples; else every
+// k-th from the first (k the smallest that leaves at most max_rows), the last, and the sample of
+// each waypoint advance's tick, in order.
+std::vector<size_t> trace_csv_rows(const Trace &trace, size_t max_rows);
+// trace.csv: one row per sample of trace_csv_rows (t, ref, model, tip, tip velocity, volts,
+// currents, waypoint, joints).
+void write_trace_csv(const std::string &path, const Trace &trace, size_t max_rows = 0);
 
 } // namespace pfr::run

@@ -15,6 +15,7 @@
 #include "pfr/mcu_config_t.hpp"
 #include "pfr/mcu_control_t.hpp"
 #include "pfr/mcu_status_t.hpp"
+#include "pfr/plant_truth_t.hpp"
 #include "pfr/kinematics/kinematics.hpp"
 #include "pfr/plant/arm.hpp"
 #include "pfr/plant/plant.hpp"
@@ -84,6 +85,39 @@ uint64_t tick_limit(const RunSpec &spec, const std::vector<int32_t> &ticks);
 // conversion back to the tip from it), and back. from_json throws std::invalid_argument.
 nlohmann::json kinematics_json(const RunSpec &spec);
 std::unique_ptr<kinematics::Kinematics> kinematics_from_json(const nlohmann::json &j);
+
+// The plant truth of `tick` as the run logs it (PFR_TRUTH): the state `s` before that tick's
+// command (`volt_q16`, three Q15.16 volts) is applied, the tip through `kin`. Session and
+// PlantReplay both build it here, so a replay's bytes are the run's.
+pfr::plant_truth_t truth_message(const kinematics::Kinematics &kin, const plant::CartesianState &s,
+                                 const int32_t *volt_q16, uint64_t tick, double tick_s);
+
+// Re-simulates the plant of a run from the commands it applied, as its Session did: the same
+// robot (its TOML text and overrides), start, tick and RK4 substeps, so the same truth bit for
+// bit. What a commands-only log (--log commands) replays its truth from; replay_json() is what
+// such a log carries (options_json's "replay").
+class PlantReplay {
+  public:
+    // From options_json's "replay" record: {"robot_toml", "robot_file", "robot_set",
+    // "start_q", "substeps"}. Throws std::invalid_argument (or robot::RobotError) naming what is
+    // missing or wrong.
+    PlantReplay(const nlohmann::json &replay, double tick_s);
+    // The truth of `tick`, whose command carries `volt_q16`; then step() applies it.
+    pfr::plant_truth_t truth(uint64_t tick, const int32_t *volt_q16) const {
+        return truth_message(*kin_, state_, volt_q16, tick, tick_s_);
+    }
+    plant::StepStatus step(uint64_t tick, const int32_t *volt_q16);
+    // The record for a run of `spec` (null when it has no robot: a hand-built spec's plant is not
+    // a robot file, and its log keeps every truth).
+    static nlohmann::json replay_json(const RunSpec &spec);
+
+  private:
+    std::unique_ptr<kinematics::Kinematics> kin_;
+    std::unique_ptr<plant::Arm> arm_;
+    plant::CartesianState state_;
+    double tick_s_;
+    int substeps_;
+};
 
 // Sink for every message of the run, as LCM would carry it: channel, encoded bytes, sim time.
 using MessageSink = std::function<void(const std::string &channel,
