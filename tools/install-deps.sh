@@ -14,7 +14,7 @@ PKGS=(
   liblcm-dev liblcm-bin libglib2.0-dev
   libeigen3-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
-  libopencv-contrib-dev fonts-dejavu-core
+  libopencv-contrib-dev fonts-dejavu-core libpng-dev
   libmuparser-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi

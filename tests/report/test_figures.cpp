@@ -190,6 +190,29 @@ TEST(ReportRenderAll, WritesEveryFileWithStableNames) {
     EXPECT_EQ(csv3.rfind("panel,series,x (in),y (in),z (in)\n", 0), 0u);
 }
 
+TEST(ReportPng, EncodesEveryPixelAndTheSameBytesTwice) {
+    // GIVEN a rendered figure (anti-aliased lines, text, every colour of the palette) and an image
+    // of random pixels (nothing for zlib to find)
+    const cv::Mat fig = path_error_figure(small_trace(), fast_options()).render();
+    cv::Mat noise(97, 131, CV_8UC3);
+    cv::randu(noise, 0, 256);
+    for (const cv::Mat *img : {&fig, static_cast<const cv::Mat *>(&noise)}) {
+        // WHEN it is encoded at the report's level and at 0 and 9
+        for (int level : {3, 0, 9}) {
+            const auto png = encode_png(*img, level);
+            // THEN OpenCV's own decoder reads back every pixel, and encoding again gives the same
+            // bytes
+            const cv::Mat back = cv::imdecode(png, cv::IMREAD_COLOR);
+            ASSERT_EQ(back.size(), img->size()) << "level " << level;
+            EXPECT_EQ(cv::norm(back, *img, cv::NORM_INF), 0.0) << "level " << level;
+            EXPECT_EQ(encode_png(*img, level), png) << "level " << level;
+        }
+    }
+    // AND what is not an 8-bit BGR image is refused, not written
+    EXPECT_THROW(encode_png(cv::Mat(4, 4, CV_8UC1, cv::Scalar(0)), 3), std::runtime_error);
+    EXPECT_THROW(encode_png(cv::Mat(), 3), std::runtime_error);
+}
+
 TEST(ReportRenderAll, IsByteIdenticalForIdenticalInputWhateverTheThreads) {
     // A cartesian run, and an articulated one (Table 7.1's figures too) made twice.
     const Trace helix_a = synthetic_helix_trace(6000, 60);

@@ -1201,6 +1201,9 @@ std::vector<double> distances_to_polyline(const std::vector<Vec3> &path,
 }
 
 std::vector<double> tip_path_distances(const Trace &t) {
+    if (!t.samples.empty() && t.path_distance_in.size() == t.samples.size()) {
+        return t.path_distance_in;
+    }
     std::vector<Vec3> tips;
     tips.reserve(t.samples.size());
     for (const auto &s : t.samples) {

@@ -4,7 +4,7 @@
 
 #include "pfr/common/atomic_write.hpp"
 
-#include <opencv2/imgcodecs.hpp>
+#include <png.h>
 
 #include <algorithm>
 #include <atomic>
@@ -32,14 +32,51 @@ void write_file_atomic(const std::string &path, const std::string &text) {
     write_file_atomic(path, text.data(), text.size());
 }
 
+namespace {
+void png_append(png_structp png, png_bytep data, png_size_t n) {
+    auto *out = static_cast<std::vector<unsigned char> *>(png_get_io_ptr(png));
+    out->insert(out->end(), data, data + n);
+}
+void png_no_flush(png_structp) {}
+void png_throw(png_structp, png_const_charp msg) {
+    throw std::runtime_error(std::string("PNG encoding failed: ") + msg);
+}
+void png_quiet(png_structp, png_const_charp) {}
+} // namespace
+
 std::vector<unsigned char> encode_png(const cv::Mat &img, int level) {
-    std::vector<unsigned char> buf;
-    const std::vector<int> params{cv::IMWRITE_PNG_COMPRESSION, std::clamp(level, 0, 9),
-                                  cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_DEFAULT};
-    if (!cv::imencode(".png", img, buf, params)) {
-        throw std::runtime_error("PNG encoding failed");
+    if (img.type() != CV_8UC3 || img.empty()) {
+        throw std::runtime_error("PNG encoding failed: not an 8-bit BGR image");
     }
-    return buf;
+    std::vector<unsigned char> out;
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, png_throw, png_quiet);
+    png_infop info = png ? png_create_info_struct(png) : nullptr;
+    if (info == nullptr) {
+        png_destroy_write_struct(&png, nullptr);
+        throw std::runtime_error("PNG encoding failed: out of memory");
+    }
+    try {
+        png_set_write_fn(png, &out, png_append, png_no_flush);
+        png_set_IHDR(png, info, static_cast<png_uint_32>(img.cols),
+                     static_cast<png_uint_32>(img.rows), 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+                     PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+        // No row filter: a figure is mostly runs of flat colour, which zlib takes as they are.
+        // libpng's default tries all five filters on every row, 3.6x the instructions of the
+        // whole encoding for files 1.4 % smaller (the eight figures of a helix-2 run).
+        png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+        png_set_compression_level(png, std::clamp(level, 0, 9));
+        png_write_info(png, info);
+        png_set_bgr(png);
+        for (int y = 0; y < img.rows; y++) {
+            png_write_row(png, img.ptr<png_byte>(y));
+        }
+        png_write_end(png, info);
+    } catch (...) {
+        png_destroy_write_struct(&png, &info);
+        throw;
+    }
+    png_destroy_write_struct(&png, &info);
+    return out;
 }
 
 std::string html_escape(const std::string &s) {

@@ -28,8 +28,9 @@ class ReportError : public std::runtime_error {
 void write_file_atomic(const std::string &path, const void *data, size_t size);
 void write_file_atomic(const std::string &path, const std::string &text);
 
-// PNG bytes of a figure image with fixed encoder settings (zlib `level`, default strategy): the
-// same pixels always give the same bytes.
+// PNG bytes of a figure image (8-bit BGR) through libpng with fixed settings (no row filter, zlib
+// `level`, default strategy): the same pixels always give the same bytes. Throws
+// std::runtime_error.
 std::vector<unsigned char> encode_png(const cv::Mat &img, int level);
 
 // s with & < > " as HTML entities (text and attribute values).
