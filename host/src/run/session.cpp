@@ -536,11 +536,18 @@ nlohmann::json PlantReplay::replay_json(const RunSpec &spec) {
 }
 
 void Session::record(const pfr::drive_command_t &cmd) {
-    const pfr::plant_truth_t tr =
-        truth_message(*kin_, state_, cmd.volt, tick_, spec_.options.tick_s);
-    const Vec3 tip{tr.tip_pos[0], tr.tip_pos[1], tr.tip_pos[2]};
-    const Vec3 tipv{tr.tip_vel[0], tr.tip_vel[1], tr.tip_vel[2]};
-    if (sink_ || tap_) {
+    const bool logged = sink_ || tap_;
+    // trace_stride_ is a power of two (it only ever doubles), so the mask is the modulo.
+    const bool sampled = spec_.options.keep_trace && (tick_ & (trace_stride_ - 1u)) == 0;
+    if (!logged && !sampled) {
+        return;
+    }
+    Vec3 tip, tipv;
+    if (logged) {
+        const pfr::plant_truth_t tr =
+            truth_message(*kin_, state_, cmd.volt, tick_, spec_.options.tick_s);
+        tip = {tr.tip_pos[0], tr.tip_pos[1], tr.tip_pos[2]};
+        tipv = {tr.tip_vel[0], tr.tip_vel[1], tr.tip_vel[2]};
         // The applied command's bytes as logged (the port logged this same message), then its
         // truth's: what a reader pairs up, so PFR_RUN_END's log_hash checks every tick.
         encode(cmd, scratch_);
@@ -548,9 +555,11 @@ void Session::record(const pfr::drive_command_t &cmd) {
         encode(tr, scratch_);
         log_hash_ = fnv1a_add(log_hash_, scratch_.data(), scratch_.size());
         emit(PFR_CH_TRUTH, scratch_);
+    } else {
+        tip = arr(kin_->to_tip(state_.theta)); // as truth_message computes them
+        tipv = arr(kin_->tip_velocity(state_.theta, state_.omega));
     }
-    // trace_stride_ is a power of two (it only ever doubles), so the mask is the modulo.
-    if (!spec_.options.keep_trace || (tick_ & (trace_stride_ - 1u)) != 0) {
+    if (!sampled) {
         return;
     }
     if (trace_.samples.capacity() == 0) {
