@@ -252,6 +252,25 @@ TEST(CommandsLogTampered, AReplayRecordThatIsNotARobotIsRefused) {
         << msg;
 }
 
+TEST(CommandsLogTampered, AnotherPlantIsNamedNotCalledAnAlteredCommand) {
+    // GIVEN a commands log whose robot text has another motor (kt 14.4 -> 14.5 oz-in/A: what a
+    // pfr with another plant model would replay), every command untouched
+    Logged l;
+    auto b = l.bytes;
+    const Event &ri = l.nth("PFR_RUN_INFO", 0);
+    const std::string data(b.begin() + static_cast<long>(ri.data),
+                           b.begin() + static_cast<long>(ri.data + ri.size));
+    const size_t at = data.find("kt = 14.4");
+    ASSERT_NE(at, std::string::npos);
+    b[ri.data + at + 8] = '5';
+    // THEN read_log says the replayed plant is not the run's, and which pfr wrote the log
+    const std::string msg = log_error(l.write(b));
+    EXPECT_NE(msg.find("the plant replayed from the commands does not give the run's truth"),
+              std::string::npos)
+        << msg;
+    EXPECT_NE(msg.find("the log's: " PFR_VERSION_STRING), std::string::npos) << msg;
+}
+
 TEST(LogNone, LeavesNoLogButTheSummaryAndTrace) {
     TempDir d("none");
     FinishOptions fo;

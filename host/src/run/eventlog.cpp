@@ -348,6 +348,7 @@ LogContents read_log(const std::string &path) {
     uint64_t hash = kCommandHashInit;
     std::unique_ptr<kinematics::Kinematics> kin;
     std::unique_ptr<PlantReplay> replay; // a commands log's plant
+    std::string log_version = "unknown"; // the pfr that wrote it (options_json's provenance)
     pfr::drive_command_t pending{};      // the command for next_tick, waiting for its truth
     bool have_pending = false;
     uint64_t pending_event = 0;         // its event number
@@ -459,6 +460,10 @@ LogContents read_log(const std::string &path) {
                                level.dump() + " is not full or commands");
             }
             out.level = level.get<std::string>();
+            const auto prov = opts.value("provenance", nlohmann::json());
+            if (prov.is_object() && prov.value("pfr_version", nlohmann::json()).is_string()) {
+                log_version = prov["pfr_version"].get<std::string>();
+            }
             // Every tick takes a PFR_COMMAND event (and in a full log its PFR_TRUTH): the samples
             // fit in what the file's size holds, reserved up to 2^20 (address space, touched as
             // they are filled) rather than grown by copying.
@@ -665,6 +670,18 @@ LogContents read_log(const std::string &path) {
         (out.end.ticks != static_cast<int64_t>(out.ticks) ||
          out.end.command_hash != static_cast<int64_t>(out.command_hash) ||
          out.end.log_hash != static_cast<int64_t>(out.log_hash))) {
+        if (replay && out.end.ticks == static_cast<int64_t>(out.ticks) &&
+            out.end.command_hash == static_cast<int64_t>(out.command_hash)) {
+            // Every command is the run's, and the plant replayed from them is not: the plant
+            // model or the run record differ from the run's.
+            throw LogError(where(end_event) + ": PFR_RUN_END: the plant replayed from the " +
+                           "commands does not give the run's truth (log hash " +
+                           hash_hex(static_cast<uint64_t>(out.end.log_hash)) + ", replayed " +
+                           hash_hex(out.log_hash) +
+                           "): the run record was altered, or the log was written by a pfr whose "
+                           "plant differs from this one's (the log's: " +
+                           log_version + "; this: " + PFR_VERSION_STRING + ")");
+        }
         throw LogError(where(end_event) + ": PFR_RUN_END: the run applied " +
                        std::to_string(out.end.ticks) + " ticks (log hash " +
                        hash_hex(static_cast<uint64_t>(out.end.log_hash)) + "), the log holds " +
