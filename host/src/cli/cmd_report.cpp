@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 #include <vector>
 
+#include "pfr/report/figures.hpp"
 #include "pfr/run/eventlog.hpp"
 #include "pfr/run/finish.hpp"
 #include "pfr/run/outputs.hpp"
@@ -40,6 +41,8 @@ pfr::run::LogContents read_one(std::string &path) {
     if (log.trace.samples.empty()) {
         throw pfr::cli::BadInput(path + ": no ticks in the log (truncated?)");
     }
+    // One pass for the summary's path distance and the path error figure.
+    log.trace.path_distance_in = pfr::report::tip_path_distances(log.trace);
     if (log.skipped_events > 0) { // a damaged log: say what the report leaves out
         std::cerr << "pfr report: warning: " << log.skipped_events
                   << " damaged event(s) skipped (the first: " << log.first_skipped << ")\n";

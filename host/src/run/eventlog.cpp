@@ -15,7 +15,6 @@
 #include <sys/stat.h>
 
 #include "pfr/common/fixq.hpp"
-#include "pfr/report/figures.hpp"
 #include "pfr/run/session.hpp"
 #include "pfr/drive_command_t.hpp"
 #include "pfr/plant_truth_t.hpp"
@@ -645,8 +644,6 @@ LogContents read_log(const std::string &path) {
     if (!have_info) {
         throw LogError(path + ": no PFR_RUN_INFO event: not a pfr run log");
     }
-    // One pass for the summary's path distance and the path error figure.
-    out.trace.path_distance_in = pfr::report::tip_path_distances(out.trace);
     out.ticks = static_cast<uint64_t>(next_tick);
     out.command_hash = hash;
     out.log_hash = log_hash;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "pfr/report/compare.hpp"
+#include "pfr/report/figures.hpp"
 #include "pfr/report/render.hpp"
 
 namespace pfr::run {
@@ -150,6 +151,8 @@ Finished finish_run(const std::string &dir, const RunMeta &meta, const FinishOpt
     if (!o.keep_log) {
         std::remove(log.c_str()); // --log none: read, then gone (the report links no log)
     }
+    // One pass for the summary's path distance and the path error figure.
+    f.log.trace.path_distance_in = pfr::report::tip_path_distances(f.log.trace);
     f.summary = make_summary(f.log, meta);
     if (o.trace != "none") {
         write_trace_csv(dir + "/trace.csv", f.log.trace, o.trace == "full" ? 0 : kTraceCsvRows);

@@ -160,7 +160,7 @@ std::vector<double> distances_to_polyline(const std::vector<run::Vec3> &path,
 // The distance from the tip to the desired path (the polyline through t.start_in, when known,
 // and t.waypoints_in) at every sample, inches (NaN where the tip is not finite): the path error
 // figure's lower panel and summary.json's peak/RMS path distance, so both report the same numbers.
-// t.path_distance_in when it holds one value per sample (read_log fills it).
+// t.path_distance_in when it holds one value per sample (finish_run and pfr report fill it).
 std::vector<double> tip_path_distances(const run::Trace &t);
 
 } // namespace pfr::report

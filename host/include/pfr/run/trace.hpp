@@ -64,9 +64,10 @@ struct Trace {
     std::vector<Vec3> path_in;
     std::vector<TraceSample> samples;
     std::vector<Advance> advances;
-    // The tip's distance to the desired path at each sample, inches, once computed (read_log
-    // does, so summary and figures share one pass): pfr::report::tip_path_distances returns it
-    // when it has one value per sample, else computes it.
+    // The tip's distance to the desired path at each sample, inches, once computed (pfr run's
+    // finish and pfr report do, so summary and figures share one pass):
+    // pfr::report::tip_path_distances returns it when it has one value per sample, else computes
+    // it.
     std::vector<double> path_distance_in;
 };
 
