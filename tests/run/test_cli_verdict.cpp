@@ -269,6 +269,11 @@ TEST(RunProvenanceCli, SummaryAndReportNameBuildDateHostCommand) {
     ASSERT_NE(at_config, std::string::npos);
     EXPECT_LT(at_version, at_config);
     EXPECT_NE(html.find(date), std::string::npos);
+    // The commands log's replay record (the robot file's whole text) is in the summary for a
+    // reader, not a row of the page: the robot file's name and overrides are.
+    EXPECT_TRUE(s["config"]["replay"]["robot_toml"].is_string());
+    EXPECT_EQ(html.find("robot_toml"), std::string::npos);
+    EXPECT_NE(html.find("config.robot_file"), std::string::npos);
     // The headline's drive rows: sign changes, then the reversals through +-1 % VSAT (chatter,
     // issue 14) with summary.json's counts.
     const auto at_sc = html.find("drive voltage sign changes");

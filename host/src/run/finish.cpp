@@ -207,8 +207,10 @@ std::vector<std::string> render_report(const LogContents &log, const nlohmann::j
     }
     if (cfg.is_object()) {
         for (auto it = cfg.begin(); it != cfg.end(); ++it) {
-            if (it.key() == "firmware" || it.key() == "provenance") {
-                continue; // firmware: the servo rows in Q16; provenance: above
+            if (it.key() == "firmware" || it.key() == "provenance" || it.key() == "replay") {
+                // firmware: the servo rows in Q16; provenance: above; replay: the robot file's
+                // whole text, for a reader of a commands log (robot_file and robot_set name it)
+                continue;
             }
             if (it.value().is_object()) { // one row per key: a long JSON line runs off the page
                 for (auto in = it.value().begin(); in != it.value().end(); ++in) {
