@@ -199,6 +199,20 @@ struct Logged {
         }
         throw std::runtime_error("no such event");
     }
+    // The log with the character `offset` bytes into the first `find` of its run-info record
+    // set to `c` (the same length: the record still frames and decodes).
+    std::vector<uint8_t> run_info_changed(const std::string &find, size_t offset, char c) const {
+        auto b = bytes;
+        const Event &ri = nth("PFR_RUN_INFO", 0);
+        const std::string data(b.begin() + static_cast<long>(ri.data),
+                               b.begin() + static_cast<long>(ri.data + ri.size));
+        const size_t at = data.find(find);
+        EXPECT_NE(at, std::string::npos) << find << " is not in the run-info record";
+        if (at != std::string::npos) {
+            b[ri.data + at + offset] = static_cast<uint8_t>(c);
+        }
+        return b;
+    }
 };
 
 std::string log_error(const std::string &path) {
@@ -238,13 +252,7 @@ TEST(CommandsLogTampered, AReplayRecordThatIsNotARobotIsRefused) {
     // GIVEN a commands log whose run-info record's robot text is changed (same length: "[arm]"
     // becomes "[arm!", not TOML)
     Logged l;
-    auto b = l.bytes;
-    const Event &ri = l.nth("PFR_RUN_INFO", 0);
-    const std::string data(b.begin() + static_cast<long>(ri.data),
-                           b.begin() + static_cast<long>(ri.data + ri.size));
-    const size_t at = data.find("[arm]");
-    ASSERT_NE(at, std::string::npos);
-    b[ri.data + at + 4] = '!';
+    const auto b = l.run_info_changed("[arm]", 4, '!');
     // THEN read_log names the record and why it cannot replay the plant
     const std::string msg = log_error(l.write(b));
     EXPECT_NE(msg.find("PFR_RUN_INFO: a commands log whose plant cannot be replayed"),
@@ -256,13 +264,7 @@ TEST(CommandsLogTampered, AnotherPlantIsNamedNotCalledAnAlteredCommand) {
     // GIVEN a commands log whose robot text has another motor (kt 14.4 -> 14.5 oz-in/A: what a
     // pfr with another plant model would replay), every command untouched
     Logged l;
-    auto b = l.bytes;
-    const Event &ri = l.nth("PFR_RUN_INFO", 0);
-    const std::string data(b.begin() + static_cast<long>(ri.data),
-                           b.begin() + static_cast<long>(ri.data + ri.size));
-    const size_t at = data.find("kt = 14.4");
-    ASSERT_NE(at, std::string::npos);
-    b[ri.data + at + 8] = '5';
+    const auto b = l.run_info_changed("kt = 14.4", 8, '5');
     // THEN read_log says the replayed plant is not the run's, and which pfr wrote the log
     const std::string msg = log_error(l.write(b));
     EXPECT_NE(msg.find("the plant replayed from the commands does not give the run's truth"),
