@@ -322,10 +322,11 @@ void check_run_info_values(const pfr::run_info_t &ri, const std::string &where) 
 
 } // namespace
 
-// The PFR_COMMAND and PFR_TRUTH events' sizes: LCM's 28 bytes of framing, the channel name, the
-// message (8 bytes of fingerprint, then its fields: both messages' encoded sizes are fixed).
-constexpr uint64_t kMinCommandEvent = 28 + sizeof(PFR_CH_COMMAND) - 1 + 100;
-constexpr uint64_t kMinTruthEvent = 28 + sizeof(PFR_CH_TRUTH) - 1 + 8 + 8 + 8 + 8 + 1 + 18 * 8;
+// An event's size in the file: LCM's 28 bytes of framing, the channel name, the message (both
+// messages have a fixed encoded size, fingerprint included).
+template <typename Msg> uint64_t event_size(const char *channel) {
+    return 28 + std::strlen(channel) + static_cast<uint64_t>(Msg{}.getEncodedSize());
+}
 
 LogContents read_log(const std::string &path) {
     struct stat st {};
@@ -466,7 +467,9 @@ LogContents read_log(const std::string &path) {
             // Every tick takes a PFR_COMMAND event (and in a full log its PFR_TRUTH): the samples
             // fit in what the file's size holds, reserved up to 2^20 (address space, touched as
             // they are filled) rather than grown by copying.
-            const uint64_t per_tick = kMinCommandEvent + (out.level == "full" ? kMinTruthEvent : 0);
+            const uint64_t per_tick =
+                event_size<pfr::drive_command_t>(PFR_CH_COMMAND) +
+                (out.level == "full" ? event_size<pfr::plant_truth_t>(PFR_CH_TRUTH) : 0);
             out.trace.samples.reserve(static_cast<size_t>(
                 std::min<uint64_t>(static_cast<uint64_t>(st.st_size) / per_tick + 1, 1u << 20)));
             if (out.level == "commands") {
