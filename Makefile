@@ -51,11 +51,13 @@ clean:
 
 # The fuzz targets (tests/fuzz/README.md): clang + libFuzzer + ASan/UBSan in $(FUZZ_BUILD).
 # fuzz-smoke (part of `make test`): every corpus input once, then FUZZ_SMOKE_SECONDS of fuzzing
-# per target. `make fuzz`: FUZZ_SECONDS per target (FUZZ_TARGETS, default all), new inputs kept.
+# per target. `make fuzz`: FUZZ_SECONDS per target (FUZZ_TARGETS, default all), new inputs kept;
+# FUZZ_RUNS also stops each target after that many executions.
 FUZZ_BUILD ?= $(BUILD)/clang-fuzz
 FUZZ_SMOKE_SECONDS ?= 10
 FUZZ_SECONDS ?= 300
 FUZZ_TARGETS ?=
+FUZZ_RUNS ?=
 
 $(FUZZ_BUILD)/build.ninja: | deps
 	cmake -S . -B $(FUZZ_BUILD) -G Ninja -C tests/fuzz/config.cmake
@@ -68,7 +70,7 @@ fuzz-smoke: fuzz-build
 	  -j $(JOBS) -L fuzz
 
 fuzz: fuzz-build
-	tests/fuzz/fuzz.sh run $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
+	FUZZ_RUNS=$(FUZZ_RUNS) tests/fuzz/fuzz.sh run $(FUZZ_BUILD) $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 # The sanitizer build: ASan + LeakSanitizer + UBSan (fatal), firmware included, in $(SAN_BUILD),
 # with its own Cortex-M3 images (never instrumented) in $(SAN_BUILD)/arm. The whole suite runs

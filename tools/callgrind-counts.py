@@ -5,7 +5,7 @@ once through the core loop) under valgrind's callgrind and divides each part's i
 instruction count (Ir) by its calls' ticks. Prints JSON:
 
   ctl_tick_instructions_x86       ctl_tick (3 joints), over both runs' ticks
-  plant_step_instructions_x86     the cartesian plant's step (step_impl), over both runs' ticks
+  plant_step_instructions_x86     the cartesian plant's step (CartesianStepper::step), over both runs' ticks
   sil_core_instructions_per_tick  the core loop (sensor read, ctl_tick, plant step, hash): core_ticks
   sil_instructions_per_tick       the full SIL (app layer, session, trace): run_sil, set-up and
                                   finish included (a few % of it)
@@ -23,7 +23,7 @@ import tempfile
 # total is its inclusive cost, inlined code included).
 PARTS = {
     "ctl_tick": "ctl_tick",
-    "step": "pfr::plant::detail::step_impl*",
+    "step": "pfr::plant::CartesianStepper::step*",
     "core": "*core_ticks<*",
     "sil": "pfr::run::run_sil*",
 }

@@ -4,11 +4,12 @@
 # Usage: tests/fuzz/fuzz.sh replay BUILD NAME          every input of corpus/NAME once
 #        tests/fuzz/fuzz.sh smoke BUILD NAME SECONDS   a fuzz of SECONDS ($FUZZ_SMOKE_SECONDS wins) from corpus/NAME, new inputs kept in a scratch dir
 #        tests/fuzz/fuzz.sh run BUILD SECONDS [NAME...] each target (default: all) for SECONDS, one after the other; new inputs kept in BUILD/fuzz/corpus/NAME
+#        $FUZZ_RUNS (smoke, run): also stop a target after that many executions (e.g. 10000000)
 # Crashes, hangs, leaks and out-of-memory inputs are written to BUILD/fuzz/artifacts/NAME/; the exit
 # status is non-zero when a target found one.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
-usage() { sed -n '4,8p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '4,9p' "$0" | sed 's/^# \{0,1\}//'; }
 [ $# -ge 1 ] || { usage >&2; exit 2; }
 if [ "$1" = "--help" ] || [ "$1" = "-h" ]; then usage; exit 0; fi
 mode="$1"
@@ -47,6 +48,7 @@ fuzz_for() { # BUILD NAME SECONDS WORK
   mkdir -p "$work" "$art"
   echo "fuzz.sh: $name for ${seconds}s (corpus $here/corpus/$name, new inputs in $work)"
   set_opts "$name"
+  [ -z "${FUZZ_RUNS:-}" ] || OPTS+=("-runs=$FUZZ_RUNS")
   "$exe" "${OPTS[@]}" -max_total_time="$seconds" -artifact_prefix="$art/" "$work" "$here/corpus/$name"
 }
 

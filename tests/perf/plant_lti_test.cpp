@@ -1,11 +1,14 @@
 // The plant step as precomputed RK4 matrices agrees with the stage-by-stage RK4 it replaced to
-// floating-point rounding, with and without loads, disturbance profiles and sub-steps.
+// floating-point rounding, with and without loads, disturbance profiles and sub-steps; the run's
+// prepared step (CartesianStepper) is plant::step bit for bit.
 // SPDX-License-Identifier: MIT
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 
 #include "pfr/plant/cartesian.hpp"
@@ -193,6 +196,90 @@ TEST(PerfPlantLti, StepSizeAndModelChangesUseTheirOwnMatrices) {
     const CartesianModel copy = m2;
     EXPECT_EQ(copy.id(), m2.id());
     EXPECT_NE(m1.id(), m2.id());
+}
+
+// Every field of two states, bit for bit.
+bool same_bits(const CartesianState &a, const CartesianState &b) {
+    const Eigen::Vector3d *fa[] = {&a.theta, &a.omega, &a.current, &a.volts, &a.load_torque};
+    const Eigen::Vector3d *fb[] = {&b.theta, &b.omega, &b.current, &b.volts, &b.load_torque};
+    for (int f = 0; f < 5; ++f) {
+        if (std::memcmp(fa[f]->data(), fb[f]->data(), 3 * sizeof(double)) != 0) {
+            return false;
+        }
+    }
+    return true;
+}
+
+TEST(PerfPlantLti, StepperIsTheStepBitForBit) {
+    // GIVEN the default model, gravity with a load, a disturbance profile, and 1 or 4 substeps
+    CartesianOptions og;
+    og.gravity_on_z = true;
+    og.load = 0.05;
+    CartesianOptions od;
+    od.disturbance[kJointY] = [](double t) { return 20.0 * std::sin(300.0 * t); };
+    const CartesianModel models[] = {CartesianModel(), CartesianModel(og), CartesianModel(od)};
+    for (const CartesianModel &m : models) {
+        for (int substeps : {1, 4}) {
+            const CartesianStepper stepper(m, kDefaultTickS, substeps);
+            std::mt19937_64 rng(static_cast<uint64_t>(substeps) * 7u + m.id());
+            CartesianState a, b;
+            Eigen::Vector3d v(150.0, -150.0, 150.0);
+            for (int k = 0; k < 20000; ++k) {
+                // bang-bang drive with random sign flips, some 0 V and some odd voltages
+                for (int j = 0; j < 3; ++j) {
+                    const uint64_t r = rng() % 400u;
+                    if (r == 0u) {
+                        v(j) = -v(j);
+                    } else if (r == 1u) {
+                        v(j) = 0.0;
+                    } else if (r == 2u) {
+                        v(j) =
+                            static_cast<double>(static_cast<int32_t>(rng() % 19660800u) - 9830400) /
+                            65536.0;
+                    }
+                }
+                const double t = k * kDefaultTickS;
+                // WHEN the stepper and plant::step advance the same state
+                ASSERT_EQ(stepper.step(a, v, t), StepStatus::kOk);
+                ASSERT_EQ(step(m, b, v, kDefaultTickS, t, substeps), StepStatus::kOk);
+                // THEN every field is the same to the bit
+                ASSERT_TRUE(same_bits(a, b)) << "tick " << k << ", " << substeps << " substeps";
+            }
+        }
+    }
+}
+
+TEST(PerfPlantLti, StepperChecksOnceAndRefusesNonFiniteInput) {
+    const CartesianModel m;
+    // GIVEN a bad step size or substep count THEN the stepper is not made
+    EXPECT_THROW(CartesianStepper(m, 0.0, 1), std::invalid_argument);
+    EXPECT_THROW(CartesianStepper(m, std::nan(""), 1), std::invalid_argument);
+    EXPECT_THROW(CartesianStepper(m, HUGE_VAL, 1), std::invalid_argument);
+    EXPECT_THROW(CartesianStepper(m, kDefaultTickS, 0), std::invalid_argument);
+    const CartesianStepper stepper(m, kDefaultTickS, 1);
+    EXPECT_EQ(stepper.dt(), kDefaultTickS);
+    EXPECT_EQ(stepper.substeps(), 1);
+    // GIVEN a state in motion
+    CartesianState s;
+    ASSERT_EQ(stepper.step(s, Eigen::Vector3d(150.0, -150.0, 10.0), 0.0), StepStatus::kOk);
+    const CartesianState before = s;
+    // WHEN a voltage is NaN or infinite THEN kNonFinite and the state is unchanged
+    for (double bad : {std::nan(""), HUGE_VAL, -HUGE_VAL}) {
+        for (int j = 0; j < 3; ++j) {
+            Eigen::Vector3d v(1.0, 2.0, 3.0);
+            v(j) = bad;
+            EXPECT_EQ(stepper.step(s, v, 0.0), StepStatus::kNonFinite) << "joint " << j;
+            EXPECT_TRUE(same_bits(s, before)) << "joint " << j;
+        }
+    }
+    // WHEN the result overflows (a state near DBL_MAX) THEN kNonFinite, as plant::step says
+    CartesianState big;
+    big.theta(2) = DBL_MAX; // theta + h * omega overflows
+    big.omega(2) = DBL_MAX;
+    CartesianState big2 = big;
+    EXPECT_EQ(stepper.step(big, Eigen::Vector3d::Zero(), 0.0), StepStatus::kNonFinite);
+    EXPECT_EQ(step(m, big2, Eigen::Vector3d::Zero(), kDefaultTickS, 0.0), StepStatus::kNonFinite);
+    EXPECT_TRUE(same_bits(big, big2));
 }
 
 } // namespace

@@ -59,10 +59,10 @@ struct CoreResult {
 };
 // The core loop, its own function so that tools/callgrind-counts.py counts its instructions per
 // tick (callgrind's inclusive cost of core_ticks) apart from the set-up.
-template <class Model, class State, class Sensed, class Waypoints>
-[[gnu::noinline]] uint64_t core_ticks(ctl_t &c, const Model &model, State &st, Sensed sn,
-                                      const Waypoints &wps, size_t &next, double tick_s,
-                                      uint64_t &hash) {
+template <class Stepper, class Model, class State, class Sensed, class Waypoints>
+[[gnu::noinline]] uint64_t core_ticks(ctl_t &c, const Stepper &stepper, const Model &model,
+                                      State &st, Sensed sn, const Waypoints &wps, size_t &next,
+                                      double tick_s, uint64_t &hash) {
     ctl_input_t in{};
     ctl_output_t out{};
     uint64_t ticks = 0;
@@ -77,7 +77,7 @@ template <class Model, class State, class Sensed, class Waypoints>
         for (int j = 0; j < 3; j++) {
             v[j] = pfr::fixq::to_double(out.volt[j]);
         }
-        pfr::plant::step(model, st, v, tick_s, static_cast<double>(ticks) * tick_s);
+        stepper.step(st, v, static_cast<double>(ticks) * tick_s);
         sn = pfr::plant::read(model, st);
         ticks++;
         while (next < wps.size() && ctl_fifo_free(&c) > 0) {
@@ -116,7 +116,9 @@ CoreResult sil_core(int reps) {
         ctl_start(&c);
         uint64_t hash = pfr::run::kCommandHashInit;
         const auto t0 = Clock::now();
-        const uint64_t ticks = core_ticks(c, model, st, sn, wps, next, spec.options.tick_s, hash);
+        const pfr::plant::CartesianStepper stepper(model, spec.options.tick_s, 1);
+        const uint64_t ticks =
+            core_ticks(c, stepper, model, st, sn, wps, next, spec.options.tick_s, hash);
         const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
         rtf.push_back(static_cast<double>(ticks) * spec.options.tick_s / dt);
         res.ticks = ticks;

@@ -1,7 +1,7 @@
 # Plant: DC motors, the cartesian and the articulated arm (RK4, sensors in Q15.16), the one-joint
 # time-optimal bound, plus the plant's micro-benchmark.
 # SPDX-License-Identifier: MIT
-add_library(pfr_plant STATIC articulated.cpp cartesian.cpp disturbance.cpp sensors.cpp
+add_library(pfr_plant STATIC arm.cpp articulated.cpp cartesian.cpp disturbance.cpp sensors.cpp
             time_optimal.cpp)
 target_include_directories(pfr_plant PUBLIC ${PROJECT_SOURCE_DIR}/host/include)
 target_link_libraries(pfr_plant PUBLIC Eigen3::Eigen pfr_common)

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <utility>
 
@@ -165,18 +166,12 @@ namespace {
 // stage-by-stage form (~1e-16 relative per step). V/L is held over the step (one column of Q);
 // a_load is sampled at the stage times when a disturbance profile is set.
 // P's theta column is (1, 0, 0) (theta does not feed back) and g's first entry is 0: per joint 6
-// entries of P, 3 of Q (V/L column) and 3 of each W (a_load column) matter. Stored over the three
-// joints for vector arithmetic.
-struct LtiMap {
-    uint64_t model_id; // CartesianModel::id(), 0 = empty entry
-    double h;
-    double p_tw[3], p_ti[3], p_ww[3], p_wi[3], p_iw[3], p_ii[3];
-    double q_tv[3], q_wv[3], q_iv[3];
-    double w0_t[3], w0_w[3], w0_i[3], wm_t[3], wm_w[3], wm_i[3], w1_t[3], w1_w[3], w1_i[3];
-};
+// entries of P, 3 of Q (V/L column) and 3 of each W (a_load column) matter (detail::LtiMap),
+// stored over the three joints (and a zero lane) for vector arithmetic.
 
 // Out of line: it runs once per (model, h) per thread, and inlined it bloated the step.
 [[gnu::noinline]] void lti_compute(const CartesianModel::Coeffs &k, double h, LtiMap &m) {
+    m = LtiMap{}; // lane 3 stays 0
     const Eigen::Matrix3d id = Eigen::Matrix3d::Identity();
     for (int j = 0; j < 3; ++j) {
         Eigen::Matrix3d a;
@@ -231,6 +226,118 @@ const LtiMap &lti_map(const CartesianModel &model, double h) {
     return m;
 }
 
+// The load's input terms of a sub-step from -TL/J at its three stage times (lane 3 stays 0).
+inline void load_terms(const LtiMap &m, const double a0[kLanes], const double am[kLanes],
+                       const double a1[kLanes], LoadTerms &lt) {
+#pragma GCC unroll 4
+    for (int j = 0; j < kLanes; ++j) {
+        lt.t[j] = m.w0_t[j] * a0[j] + m.wm_t[j] * am[j] + m.w1_t[j] * a1[j];
+        lt.w[j] = m.w0_w[j] * a0[j] + m.wm_w[j] * am[j] + m.w1_w[j] * a1[j];
+        lt.i[j] = m.w0_i[j] * a0[j] + m.wm_i[j] * am[j] + m.w1_i[j] * a1[j];
+    }
+}
+
+// -TL/J per joint for a TL held over the step (the three stage times alike); lane 3 is 0.
+inline void held_load(const CartesianModel::Coeffs &k, const double tl[3], double a[kLanes]) {
+    for (int j = 0; j < 3; ++j) {
+        a[j] = -k.inv_j(j) * tl[j];
+    }
+    a[3] = 0.0;
+}
+
+// Two lanes in one SSE2 register (GCC's and clang's vector extension: each operator is the
+// IEEE operation per lane, so the results are those of scalar code, bit for bit).
+using v2d = double __attribute__((vector_size(16)));
+// From any address (the state's Eigen vectors are not 16-byte aligned).
+inline v2d ld(const double *p) {
+    v2d v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+}
+// From a 16-byte aligned address (LtiMap's and LoadTerms' lanes 0 and 2), so that SSE2 can take
+// it as an operand.
+using v2d_aliased = double __attribute__((vector_size(16), may_alias));
+inline v2d lda(const double *p) {
+    return *reinterpret_cast<const v2d_aliased *>(p);
+}
+inline void st(double *p, v2d v) {
+    std::memcpy(p, &v, sizeof v);
+}
+
+// A per-joint quantity in two registers: joints 0 and 1, then joint 2 and a zero lane.
+struct Pair {
+    v2d lo, hi;
+};
+inline Pair pair_of(const Eigen::Vector3d &v) {
+    return {ld(v.data()), v2d{v(2), 0.0}};
+}
+inline Pair pair_of(const double v[kLanes]) {
+    return {ld(v), ld(v + 2)};
+}
+inline void put(Eigen::Vector3d &v, const Pair &p) {
+    st(v.data(), p.lo);
+    v(2) = p.hi[0];
+}
+
+// `substeps` sub-steps of the map on (th, w, cur), lanes p and p + 1, with the voltage term v_l
+// and the load terms `lt` held over all of them (the joints are uncoupled, so each pair of lanes
+// goes through all sub-steps in turn).
+[[gnu::always_inline]] inline void advance_lanes(const LtiMap &m, int p, v2d vl,
+                                                 const LoadTerms &lt, int substeps, v2d &th, v2d &w,
+                                                 v2d &cur) {
+    // The input terms W0 g0 + Wm gm + W1 g1 + Q (V/L) of a sub-step.
+    const v2d c_t = lda(m.q_tv + p) * vl + lda(lt.t + p);
+    const v2d c_w = lda(m.q_wv + p) * vl + lda(lt.w + p);
+    const v2d c_i = lda(m.q_iv + p) * vl + lda(lt.i + p);
+    // One sub-step, the run's usual case, without a loop (the matrix entries stay operands in
+    // memory instead of being hoisted into registers and spilled).
+    auto substep = [&] {
+        const v2d th1 = th + lda(m.p_tw + p) * w + lda(m.p_ti + p) * cur + c_t;
+        const v2d w1 = lda(m.p_ww + p) * w + lda(m.p_wi + p) * cur + c_w;
+        const v2d i1 = lda(m.p_iw + p) * w + lda(m.p_ii + p) * cur + c_i;
+        th = th1;
+        w = w1;
+        cur = i1;
+    };
+    if (substeps == 1) {
+        substep();
+        return;
+    }
+    for (int s = 0; s < substeps; ++s) {
+        substep();
+    }
+}
+
+// The three joints' state advanced by `substeps` sub-steps.
+struct Lanes {
+    Pair th, w, cur;
+};
+inline Lanes load_state(const CartesianState &state) {
+    return {pair_of(state.theta), pair_of(state.omega), pair_of(state.current)};
+}
+[[gnu::always_inline]] inline void advance(const LtiMap &m, const Pair &v_l, const LoadTerms &lt,
+                                           int substeps, Lanes &x) {
+    advance_lanes(m, 0, v_l.lo, lt, substeps, x.th.lo, x.w.lo, x.cur.lo);
+    advance_lanes(m, 2, v_l.hi, lt, substeps, x.th.hi, x.w.hi, x.cur.hi);
+}
+
+// Writes the step's result into the state; false if it is not finite. Without a branch per
+// value: x * 0 is +-0 for a finite x and NaN for an infinite or NaN one, and a sum of zeros is
+// zero (it cannot overflow); the zero lane adds zeros.
+inline bool store(CartesianState &state, const Lanes &x, const double tl[3],
+                  const Eigen::Vector3d &volts) {
+    put(state.theta, x.th);
+    put(state.omega, x.w);
+    put(state.current, x.cur);
+    for (int j = 0; j < 3; ++j) {
+        state.load_torque(j) = tl[j];
+    }
+    state.volts = volts;
+    const v2d z = (x.th.lo * 0.0 + x.w.lo * 0.0 + x.cur.lo * 0.0) +
+                  (x.th.hi * 0.0 + x.w.hi * 0.0 + x.cur.hi * 0.0);
+    return z[0] + z[1] == 0.0;
+}
+
 } // namespace
 
 // `substeps` RK4 steps of dt/substeps on the 9 states (3 per joint; the joints are uncoupled on
@@ -253,78 +360,90 @@ StepStatus step_impl(const CartesianModel &model, CartesianState &state,
     const CartesianModel::Coeffs &k = model.coeffs();
     const double h = dt / static_cast<double>(substeps);
     const double h2 = 0.5 * h;
-    const bool dist = model.has_disturbance();
     const LtiMap &m = lti_map(model, h);
 
-    // Plain per-joint loops, unrolled: ~20 % fewer instructions than Eigen's Array3d expressions
-    // (or Maps of the arrays above), which this compiler did not fully inline at -O2.
-    double th[3], w[3], cur[3], v_l[3], tl_fixed[3];
-    double a_load0[3], a_load_mid[3], a_load1[3]; // -TL/J at the three stage times of a sub-step
-#pragma GCC unroll 3
+    Lanes x = load_state(state);
+    const Pair v_l = {pair_of(volts).lo * ld(k.inv_l.data()),
+                      v2d{volts(2) * k.inv_l(2), 0.0}}; // V/L
+    double tl_fixed[3];
     for (int j = 0; j < 3; ++j) {
-        th[j] = state.theta(j);
-        w[j] = state.omega(j);
-        cur[j] = state.current(j);
-        v_l[j] = volts(j) * k.inv_l(j);
         tl_fixed[j] = model.gravity_torque()(j) + tl_input(j);
-        a_load0[j] = -k.inv_j(j) * tl_fixed[j];
-        a_load_mid[j] = a_load0[j];
-        a_load1[j] = a_load0[j];
     }
-    double c_t[3], c_w[3], c_i[3]; // the input terms W0 g0 + Wm gm + W1 g1 of a sub-step
+    LoadTerms lt;
+    if (!model.has_disturbance()) {
+        alignas(16) double a_load[kLanes]; // -TL/J, the same at the three stage times
+        held_load(k, tl_fixed, a_load);
+        load_terms(m, a_load, a_load, a_load, lt);
+        advance(m, v_l, lt, substeps, x);
+        return store(state, x, tl_fixed, volts) ? StepStatus::kOk : StepStatus::kNonFinite;
+    }
     for (int s = 0; s < substeps; ++s) {
-        if (dist) {
-            const double t0 = t + static_cast<double>(s) * h;
-            const Eigen::Array3d d0 = model.disturbance(t0);
-            const Eigen::Array3d dm = model.disturbance(t0 + h2);
-            const Eigen::Array3d d1 = model.disturbance(t0 + h);
-#pragma GCC unroll 3
-            for (int j = 0; j < 3; ++j) {
-                a_load0[j] = -k.inv_j(j) * (tl_fixed[j] + d0(j));
-                a_load_mid[j] = -k.inv_j(j) * (tl_fixed[j] + dm(j));
-                a_load1[j] = -k.inv_j(j) * (tl_fixed[j] + d1(j));
-            }
-        }
-        if (s == 0 || dist) {
-#pragma GCC unroll 3
-            for (int j = 0; j < 3; ++j) {
-                c_t[j] = m.q_tv[j] * v_l[j] + (m.w0_t[j] * a_load0[j] + m.wm_t[j] * a_load_mid[j] +
-                                               m.w1_t[j] * a_load1[j]);
-                c_w[j] = m.q_wv[j] * v_l[j] + (m.w0_w[j] * a_load0[j] + m.wm_w[j] * a_load_mid[j] +
-                                               m.w1_w[j] * a_load1[j]);
-                c_i[j] = m.q_iv[j] * v_l[j] + (m.w0_i[j] * a_load0[j] + m.wm_i[j] * a_load_mid[j] +
-                                               m.w1_i[j] * a_load1[j]);
-            }
-        }
-#pragma GCC unroll 3
+        const double t0 = t + static_cast<double>(s) * h;
+        const Eigen::Array3d d0 = model.disturbance(t0);
+        const Eigen::Array3d dm = model.disturbance(t0 + h2);
+        const Eigen::Array3d d1 = model.disturbance(t0 + h);
+        // -TL/J at the three stage times.
+        alignas(16) double a_load0[kLanes], a_load_mid[kLanes], a_load1[kLanes];
         for (int j = 0; j < 3; ++j) {
-            const double th1 = th[j] + m.p_tw[j] * w[j] + m.p_ti[j] * cur[j] + c_t[j];
-            const double w1 = m.p_ww[j] * w[j] + m.p_wi[j] * cur[j] + c_w[j];
-            const double i1 = m.p_iw[j] * w[j] + m.p_ii[j] * cur[j] + c_i[j];
-            th[j] = th1;
-            w[j] = w1;
-            cur[j] = i1;
+            a_load0[j] = -k.inv_j(j) * (tl_fixed[j] + d0(j));
+            a_load_mid[j] = -k.inv_j(j) * (tl_fixed[j] + dm(j));
+            a_load1[j] = -k.inv_j(j) * (tl_fixed[j] + d1(j));
         }
+        a_load0[3] = a_load_mid[3] = a_load1[3] = 0.0;
+        load_terms(m, a_load0, a_load_mid, a_load1, lt);
+        advance(m, v_l, lt, 1, x);
     }
-    bool finite = true;
-#pragma GCC unroll 3
+    const Eigen::Array3d d_end = model.disturbance(t + dt);
+    double tl_end[3];
     for (int j = 0; j < 3; ++j) {
-        state.theta(j) = th[j];
-        state.omega(j) = w[j];
-        state.current(j) = cur[j];
-        state.load_torque(j) = tl_fixed[j];
-        // & rather than &&: no branches.
-        finite = finite & std::isfinite(th[j]) & std::isfinite(w[j]) & std::isfinite(cur[j]);
+        tl_end[j] = tl_fixed[j] + d_end(j);
     }
-    state.volts = volts;
-    if (dist) {
-        state.load_torque += model.disturbance(t + dt).matrix();
+    return store(state, x, tl_end, volts) ? StepStatus::kOk : StepStatus::kNonFinite;
+}
+
+void check_step_size(double dt, int substeps) {
+    if (!(std::isfinite(dt) && dt > 0.0)) {
+        throw std::invalid_argument("plant step: dt must be finite and > 0 s");
     }
-    if (!finite) {
-        return StepStatus::kNonFinite;
+    if (substeps < 1) {
+        throw std::invalid_argument("plant step: substeps must be >= 1");
     }
-    return StepStatus::kOk;
 }
 
 } // namespace detail
+
+CartesianStepper::CartesianStepper(const CartesianModel &model, double dt, int substeps)
+    : model_(&model), dt_(dt), substeps_(substeps), map_{}, load_{}, tl_fixed_{}, inv_l_{} {
+    detail::check_step_size(dt, substeps);
+    const CartesianModel::Coeffs &k = model.coeffs();
+    const double h = dt / static_cast<double>(substeps);
+    detail::lti_compute(k, h, map_);
+    map_.model_id = model.id();
+    map_.h = h;
+    for (int j = 0; j < 3; ++j) {
+        // As step_impl computes TL for a zero tl_input, bit for bit.
+        tl_fixed_[j] = model.gravity_torque()(j) + 0.0;
+        inv_l_[j] = k.inv_l(j);
+    }
+    alignas(16) double a_load[detail::kLanes];
+    detail::held_load(k, tl_fixed_, a_load);
+    detail::load_terms(map_, a_load, a_load, a_load, load_);
+}
+
+StepStatus CartesianStepper::step(CartesianState &state, const Eigen::Vector3d &volts,
+                                  double t) const {
+    if (model_->has_disturbance()) {
+        return detail::step_impl(*model_, state, volts, Eigen::Vector3d::Zero(), dt_, t, substeps_);
+    }
+    // A non-finite voltage leaves the state as it is (x * 0 is NaN only for inf and NaN).
+    if (!((volts(0) * 0.0 + volts(1) * 0.0) + volts(2) * 0.0 == 0.0)) {
+        return StepStatus::kNonFinite;
+    }
+    detail::Lanes x = detail::load_state(state);
+    const detail::Pair v_l = {detail::pair_of(volts).lo * detail::lda(inv_l_),
+                              detail::v2d{volts(2) * inv_l_[2], 0.0}}; // V/L
+    detail::advance(map_, v_l, load_, substeps_, x);
+    return detail::store(state, x, tl_fixed_, volts) ? StepStatus::kOk : StepStatus::kNonFinite;
+}
+
 } // namespace pfr::plant

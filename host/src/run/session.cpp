@@ -276,13 +276,13 @@ uint64_t tick_limit(const RunSpec &spec, const std::vector<int32_t> &ticks) {
 
 namespace {
 // Tick `tick`'s command applied to the plant, as Session::on_command applies it.
-plant::StepStatus apply_volts(const plant::Arm &arm, plant::CartesianState &s,
-                              const int32_t *volt_q16, uint64_t tick, double tick_s, int substeps) {
+plant::StepStatus apply_volts(const plant::Arm::Stepper &stepper, plant::CartesianState &s,
+                              const int32_t *volt_q16, uint64_t tick, double tick_s) {
     Eigen::Vector3d v;
     for (int j = 0; j < 3; j++) {
         v[j] = fixq::to_double(volt_q16[j]);
     }
-    return arm.step(s, v, tick_s, static_cast<double>(tick) * tick_s, substeps);
+    return stepper.step(s, v, static_cast<double>(tick) * tick_s);
 }
 } // namespace
 
@@ -293,6 +293,7 @@ Session::Session(const RunSpec &spec, double retransmit_s)
                 scheduled_km(spec, *arm_, joints_), scheduled_ticks(spec, joints_)) {
     validate(spec_.options);
     const auto &o = spec_.options;
+    stepper_ = arm_->stepper(o.tick_s, o.plant_substeps);
     state_.theta = joints_.start_q;
     sensors_ = plant::read(state_, spec_.sensors, rng_);
     max_ticks_ = tick_limit(spec_, streamer_.ticks());
@@ -402,8 +403,7 @@ bool Session::on_command(const pfr::drive_command_t &cmd) {
     // FNV-1a 64 over every command's voltages (raw Q15.16, little-endian), in tick order.
     hash_ = command_hash_add(hash_, cmd.volt);
 
-    const auto st = apply_volts(*arm_, state_, cmd.volt, tick_, spec_.options.tick_s,
-                                spec_.options.plant_substeps);
+    const auto st = apply_volts(*stepper_, state_, cmd.volt, tick_, spec_.options.tick_s);
     tick_++;
     sensors_ = plant::read(state_, spec_.sensors, rng_);
     if (st != plant::StepStatus::kOk) {
@@ -517,10 +517,11 @@ PlantReplay::PlantReplay(const nlohmann::json &replay, double tick_s) : tick_s_(
     const robot::Robot rb = robot::parse(str("robot_toml"), str("robot_file"), sets);
     kin_ = rb.make_kinematics();
     arm_ = rb.make_arm();
+    stepper_ = arm_->stepper(tick_s_, substeps_);
 }
 
 plant::StepStatus PlantReplay::step(uint64_t tick, const int32_t *volt_q16) {
-    return apply_volts(*arm_, state_, volt_q16, tick, tick_s_, substeps_);
+    return apply_volts(*stepper_, state_, volt_q16, tick, tick_s_);
 }
 
 nlohmann::json PlantReplay::replay_json(const RunSpec &spec) {

@@ -23,6 +23,17 @@ class Arm {
     // Advances `s` by dt from time t with `volts` held, in `substeps` RK4 steps.
     virtual StepStatus step(CartesianState &s, const Eigen::Vector3d &volts, double dt, double t,
                             int substeps) const = 0;
+    // A run's step: dt and substeps fixed, checked once (std::invalid_argument), then each step()
+    // gives bit for bit what Arm::step with them gives. The arm must outlive it.
+    class Stepper {
+      public:
+        virtual ~Stepper() = default;
+        virtual StepStatus step(CartesianState &s, const Eigen::Vector3d &volts,
+                                double t) const = 0;
+    };
+    // The default calls Arm::step; the cartesian arm prepares its matrices once
+    // (CartesianStepper).
+    virtual std::unique_ptr<Stepper> stepper(double dt, int substeps) const;
     // Stall acceleration per volt of each joint at motor angles theta, rad/s^2 per V: the KM a
     // servo model matches at that pose (Kt / (R * JTOT)).
     virtual Eigen::Vector3d stall_km(const Eigen::Vector3d &theta) const = 0;
@@ -36,6 +47,7 @@ class CartesianArm final : public Arm {
                     int substeps) const override {
         return plant::step(m_, s, volts, dt, t, substeps);
     }
+    std::unique_ptr<Stepper> stepper(double dt, int substeps) const override;
     Eigen::Vector3d stall_km(const Eigen::Vector3d &theta) const override {
         (void)theta; // the cartesian joints' inertia does not depend on the pose
         Eigen::Vector3d km;

@@ -150,6 +150,28 @@ namespace detail {
 StepStatus step_impl(const CartesianModel &model, CartesianState &state,
                      const Eigen::Vector3d &volts, const Eigen::Vector3d &tl_input, double dt,
                      double t, int substeps);
+
+// Throws std::invalid_argument unless dt is finite and > 0 (s) and substeps >= 1.
+void check_step_size(double dt, int substeps);
+
+// Per-joint arrays of the step have a fourth lane, always 0, so that the compiler's vector code
+// (two joints per SSE2 register) needs no shuffles; the lane's results are never stored.
+inline constexpr int kLanes = 4;
+// One RK4 sub-step of length h as matrices (cartesian.cpp explains them): per joint the entries
+// of P, of Q's voltage column and of W0, Wm, W1's load column that are not 0 or 1.
+struct LtiMap {
+    uint64_t model_id; // CartesianModel::id(), 0 = empty entry
+    double h;
+    alignas(16) double p_tw[kLanes], p_ti[kLanes], p_ww[kLanes], p_wi[kLanes], p_iw[kLanes],
+        p_ii[kLanes];
+    alignas(16) double q_tv[kLanes], q_wv[kLanes], q_iv[kLanes];
+    alignas(16) double w0_t[kLanes], w0_w[kLanes], w0_i[kLanes], wm_t[kLanes], wm_w[kLanes],
+        wm_i[kLanes], w1_t[kLanes], w1_w[kLanes], w1_i[kLanes];
+};
+// The load's part of a sub-step's input terms, W0 g0 + Wm gm + W1 g1, per state row and joint.
+struct LoadTerms {
+    alignas(16) double t[kLanes], w[kLanes], i[kLanes];
+};
 } // namespace detail
 
 // Advances `state` from time t (s) to t + dt with the terminal voltages `volts` (3-vector, V,
@@ -177,6 +199,30 @@ StepStatus step(const CartesianModel &model, CartesianState &state,
     EIGEN_STATIC_ASSERT_VECTOR_SPECIFIC_SIZE(DT, 3)
     return detail::step_impl(model, state, volts.derived(), tl_input.derived(), dt, t, substeps);
 }
+
+// The step of a run: one model, one dt and one number of sub-steps, checked and prepared once, so
+// that each call does only the arithmetic (no step-size checks, no per-thread matrix lookup, and,
+// without a disturbance profile, the load's input terms computed once: TL is the constant
+// gravity torque). step() gives bit for bit what plant::step(model, state, volts, dt, t,
+// substeps) gives, with the same StepStatus semantics (kNonFinite: a non-finite voltage leaves the
+// state unchanged; a non-finite result is kept). The model must outlive the stepper.
+class CartesianStepper {
+  public:
+    // Throws std::invalid_argument unless dt is finite and > 0 and substeps >= 1.
+    CartesianStepper(const CartesianModel &model, double dt, int substeps);
+    StepStatus step(CartesianState &state, const Eigen::Vector3d &volts, double t) const;
+    double dt() const { return dt_; }
+    int substeps() const { return substeps_; }
+
+  private:
+    const CartesianModel *model_;
+    double dt_;
+    int substeps_;
+    detail::LtiMap map_;
+    detail::LoadTerms load_;                   // for TL = the gravity torque (no profile)
+    double tl_fixed_[3];                       // that TL, oz-in
+    alignas(16) double inv_l_[detail::kLanes]; // 1/L per joint
+};
 
 // Tip position and velocity per axis, inches and in/s: motor * RO (cartesian kinematics).
 inline Eigen::Vector3d tip_position_in(const CartesianModel &m, const CartesianState &s) {

@@ -114,6 +114,7 @@ class PlantReplay {
   private:
     std::unique_ptr<kinematics::Kinematics> kin_;
     std::unique_ptr<plant::Arm> arm_;
+    std::unique_ptr<plant::Arm::Stepper> stepper_;
     plant::CartesianState state_;
     double tick_s_;
     int substeps_;
@@ -202,6 +203,7 @@ class Session {
     RunSpec spec_;
     std::unique_ptr<kinematics::Kinematics> kin_;
     std::unique_ptr<plant::Arm> arm_;
+    std::unique_ptr<plant::Arm::Stepper> stepper_; // arm_'s step at the run's tick and substeps
     kinematics::JointPath joints_;
     plant::CartesianState state_;
     std::mt19937_64 rng_;
