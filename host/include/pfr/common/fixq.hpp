@@ -16,28 +16,20 @@ namespace pfr::fixq {
 // gives 0. Without libm: the plant converts six readings per SIL tick, and std::round was an
 // eighth of the tick (callgrind). y - trunc(y) is y's fractional part, exactly representable, so
 // the subtraction is exact and the tie test is exact; tests/perf/fixq_identity_test.cpp checks
-// it against std::round.
+// it against std::round. The range test first: the common case takes one branch.
 inline q16_t from_double(double x) {
+    const double y = x * 65536.0;
+    // Every y in this open range rounds (ties away) into int32 without saturation; both bounds
+    // are exact doubles. Out of it (or NaN: both compares are false) the rare path below.
+    if (y < 2147483647.5 && y > -2147483648.5) {
+        const auto t = static_cast<int64_t>(y); // truncates
+        const double f = y - static_cast<double>(t);
+        return static_cast<q16_t>(t + (f >= 0.5 ? 1 : 0) - (f <= -0.5 ? 1 : 0));
+    }
     if (std::isnan(x)) {
         return 0;
     }
-    const double y = x * 65536.0;
-    if (y >= 2147483648.0) {
-        return std::numeric_limits<int32_t>::max();
-    }
-    if (y <= -2147483649.0) {
-        return std::numeric_limits<int32_t>::min();
-    }
-    const auto t = static_cast<int64_t>(y); // truncates; |y| < 2^31 + 1
-    const double f = y - static_cast<double>(t);
-    const int64_t r = t + (f >= 0.5 ? 1 : 0) - (f <= -0.5 ? 1 : 0);
-    if (r > std::numeric_limits<int32_t>::max()) {
-        return std::numeric_limits<int32_t>::max();
-    }
-    if (r < std::numeric_limits<int32_t>::min()) {
-        return std::numeric_limits<int32_t>::min();
-    }
-    return static_cast<q16_t>(r);
+    return y > 0.0 ? std::numeric_limits<int32_t>::max() : std::numeric_limits<int32_t>::min();
 }
 
 inline double to_double(q16_t q) {
