@@ -27,6 +27,9 @@ Sensors read(const CartesianModel &model, const CartesianState &state, const Sen
 
 Sensors read(const CartesianState &state, const SensorOptions &opt, std::mt19937_64 &rng) {
     const bool noisy = opt.encoder_noise_rad > 0.0 || opt.tach_noise_rad_s > 0.0;
+    if (!noisy && opt.encoder_counts_per_rev == 0 && !(opt.tach_resolution_rad_s > 0.0)) {
+        return read(state); // ideal sensors: the same readings, without the per-joint tests
+    }
     const double count_rad = opt.encoder_counts_per_rev > 0
                                  ? kTwoPi / static_cast<double>(opt.encoder_counts_per_rev)
                                  : 0.0;
@@ -54,8 +57,7 @@ Sensors read(const CartesianState &state, const SensorOptions &opt, std::mt19937
     return out;
 }
 
-Sensors read(const CartesianModel &model, const CartesianState &state) {
-    (void)model;
+Sensors read(const CartesianState &state) {
     Sensors out;
     for (int j = 0; j < kNumJoints; ++j) {
         out.encoder_rad[static_cast<size_t>(j)] = fixq::from_double(state.theta(j));

@@ -40,7 +40,11 @@ Sensors read(const CartesianModel &model, const CartesianState &state, const Sen
 // The same for any robot: the encoders and tachs sit on the motor shafts of every joint.
 Sensors read(const CartesianState &state, const SensorOptions &opt, std::mt19937_64 &rng);
 
-// Ideal reading (no quantization, no noise, no rng).
-Sensors read(const CartesianModel &model, const CartesianState &state);
+// Ideal reading (no quantization, no noise, no rng), any robot; and the cartesian arm's.
+Sensors read(const CartesianState &state);
+inline Sensors read(const CartesianModel &model, const CartesianState &state) {
+    (void)model;
+    return read(state);
+}
 
 } // namespace pfr::plant

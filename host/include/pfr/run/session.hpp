@@ -166,7 +166,16 @@ class Session {
 
     uint64_t tick() const { return tick_; }
     double sim_time_s() const { return static_cast<double>(tick_) * spec_.options.tick_s; }
-    int64_t sim_utime() const { return static_cast<int64_t>(std::llround(sim_time_s() * 1e6)); }
+    // std::llround of the simulated time in us, without libm's call (twice a tick): us >= 0, and
+    // below 2^52 us - trunc(us) is exact; above it every double is an integer.
+    int64_t sim_utime() const {
+        const double us = sim_time_s() * 1e6;
+        if (!(us < 9.0e18)) {
+            return static_cast<int64_t>(std::llround(us));
+        }
+        const auto t = static_cast<int64_t>(us);
+        return t + (us - static_cast<double>(t) >= 0.5 ? 1 : 0);
+    }
     uint64_t command_hash() const { return hash_; }
     uint64_t stale_commands() const { return stale_; }
     double completion_time_s() const { return completion_s_; }
