@@ -17,6 +17,14 @@ set_target_properties(pfr_fw_core PROPERTIES
   C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
   EXPORT_NAME fw_core)
 pfr_c_target(pfr_fw_core)
+# Natively the core is compiled as one translation unit (CMake's unity build) and ctl_tick inlines
+# what it calls (PFR_FW_ONE_TU: ctl.c). Not for the Cortex-M3 (at -Os inlining the drive measured
+# 836.3 -> 825.9 mean but 1408.75 -> 1422.5 max instructions per tick under QEMU, and more text)
+# nor the coverage build (gcov counts per source file).
+if(NOT CMAKE_CROSSCOMPILING AND NOT PFR_COVERAGE)
+  set_target_properties(pfr_fw_core PROPERTIES UNITY_BUILD ON)
+  target_compile_definitions(pfr_fw_core PRIVATE PFR_FW_ONE_TU)
+endif()
 
 # Installed, the headers are include/pfr/fw/*.h, used as <pfr/fw/ctl.h>: config.h, fix.h and
 # ctl.h are names too common to put straight on a consumer's include path, and pfr/<module>/ is

@@ -79,6 +79,12 @@ bool ctl_resume(ctl_t *c) {
 /* Every field of *out is written on every tick, as the memset of the whole struct that this
  * replaces left them: joints >= num_joints all 0, and in a fault volt, err, done_first, done_count
  * and underrun 0 (only padding bytes are not written: no output carries them). */
+/* In the native build the core is one translation unit (core/CMakeLists.txt, PFR_FW_ONE_TU), and
+ * flatten inlines what the tick calls (the servo's drive and sample, the sequencer's step) into
+ * it. */
+#if defined(PFR_FW_ONE_TU)
+__attribute__((flatten))
+#endif
 void ctl_tick(ctl_t *c, const ctl_input_t *in, ctl_output_t *out) {
     const uint32_t nj = c->cfg.num_joints;
     const q16_t lim = c->cfg.pos_limit;
