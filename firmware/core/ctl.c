@@ -79,14 +79,9 @@ bool ctl_resume(ctl_t *c) {
 /* Every field of *out is written on every tick, as the memset of the whole struct that this
  * replaces left them: joints >= num_joints all 0, and in a fault volt, err, done_first, done_count
  * and underrun 0 (only padding bytes are not written: no output carries them). */
-/* In the native build the core is one translation unit (core/CMakeLists.txt, PFR_FW_ONE_TU), and
- * flatten inlines what the tick calls (the servo's drive and sample, the sequencer's step) into
- * it. */
-#if defined(PFR_FW_ONE_TU)
-__attribute__((flatten))
-#endif
-void ctl_tick(ctl_t *c, const ctl_input_t *in, ctl_output_t *out) {
-    const uint32_t nj = c->cfg.num_joints;
+/* The tick for nj joints. */
+static inline __attribute__((always_inline)) void tick_joints(ctl_t *c, const ctl_input_t *in,
+                                                              ctl_output_t *out, uint32_t nj) {
     const q16_t lim = c->cfg.pos_limit;
     out->tick = c->tick;
 
@@ -162,3 +157,21 @@ void ctl_tick(ctl_t *c, const ctl_input_t *in, ctl_output_t *out) {
     /* phase == tick % sample_divider: +1 mod the divider, and 0 again when tick wraps at 2^32. */
     c->phase = (c->phase + 1u == c->cfg.sample_divider || c->tick == 0u) ? 0u : c->phase + 1u;
 }
+
+/* In the native build the core is one translation unit (core/CMakeLists.txt, PFR_FW_ONE_TU):
+ * flatten inlines what the tick calls (the servo's drive and sample, the sequencer's step) into
+ * it, and the usual 3 joints get their own copy with the joint loops unrolled. On the Cortex-M3
+ * (-Os) one copy, calls kept: less text, and the inlining measured no better there. */
+#if defined(PFR_FW_ONE_TU)
+__attribute__((flatten)) void ctl_tick(ctl_t *c, const ctl_input_t *in, ctl_output_t *out) {
+    if (c->cfg.num_joints == CTL_MAX_JOINTS) {
+        tick_joints(c, in, out, CTL_MAX_JOINTS);
+    } else {
+        tick_joints(c, in, out, c->cfg.num_joints);
+    }
+}
+#else
+void ctl_tick(ctl_t *c, const ctl_input_t *in, ctl_output_t *out) {
+    tick_joints(c, in, out, c->cfg.num_joints);
+}
+#endif
