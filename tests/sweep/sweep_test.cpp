@@ -280,6 +280,20 @@ TEST(SweepCli, RowEqualsPfrRun) {
     EXPECT_NE(csv.find(x), std::string::npos) << x << " in " << csv;
 }
 
+// GIVEN a grid whose runs set --log or --trace WHEN it runs without --run-reports (no run keeps a
+// log or a trace then) THEN it is bad input naming the options, before any run
+TEST(SweepCli, LogAndTraceWithoutRunReportsAreRefused) {
+    TempDir t;
+    for (const char *grid : {"sweep grid linear-1 --set excitation=step,ramp --fix log=full -q",
+                             "sweep grid linear-1 --set trace=full,none -q"}) {
+        const auto r = pfr(std::string(grid) + " --out " + t / "o");
+        EXPECT_EQ(r.rc, 2) << grid << "\n" << r.text;
+        EXPECT_NE(r.text.find("--log, --trace"), std::string::npos) << r.text;
+        EXPECT_NE(r.text.find("--run-reports"), std::string::npos) << r.text;
+        EXPECT_FALSE(std::filesystem::exists(t / "o/sweep.json")) << grid;
+    }
+}
+
 // GIVEN --run-reports WHEN a grid runs THEN each run leaves what `pfr run` leaves in
 // runs/NNNN, index.html links each, and the rows are the ones without --run-reports (the
 // in-memory summary and the log's agree); shards' runs/ are carried into the merge.
@@ -475,4 +489,3 @@ TEST(SweepCli, ServoProfileReachesEveryRun) {
 }
 
 } // namespace
-

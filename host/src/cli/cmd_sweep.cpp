@@ -457,7 +457,7 @@ void run_and_write(SweepGrid g, const Common &c, const std::string &what) {
     g.tolerance_mil = c.tolerance_mil;
     try {
         shard = pfr::run::parse_shard(c.shard);
-        pfr::run::check_grid(g);
+        pfr::run::check_grid(g, c.run_reports);
         pfr::run::prepare_output_dir(c.out);
     } catch (const std::invalid_argument &e) {
         throw BadInput(e.what());

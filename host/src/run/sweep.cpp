@@ -413,7 +413,7 @@ std::pair<std::size_t, std::size_t> parse_shard(const std::string &spec,
     return {k, n};
 }
 
-void check_grid(const SweepGrid &g) {
+void check_grid(const SweepGrid &g, bool run_outputs) {
     if (g.runs_per_point < 1) {
         throw std::invalid_argument("--runs-per-point: must be at least 1");
     }
@@ -444,11 +444,18 @@ void check_grid(const SweepGrid &g) {
             }
             std::vector<std::string> args = g.base;
             apply_axis(args, a.key, v);
+            RunArgs ra;
             try {
-                const RunArgs ra = parse_run_args(args);
+                ra = parse_run_args(args);
                 (void)load_robot(ra); // robot keys and values are checked by the robot file
             } catch (const std::invalid_argument &e) {
                 throw std::invalid_argument("--set " + a.key + "=" + v + ": " + e.what());
+            }
+            if (!run_outputs && (ra.log != RunArgs{}.log || ra.trace != RunArgs{}.trace)) {
+                throw std::invalid_argument(
+                    "--log, --trace (" + shell_join(args) +
+                    "): they choose a run's own log and trace, which a sweep writes only with "
+                    "--run-reports (OUT/runs/NNNN)");
             }
         }
     }

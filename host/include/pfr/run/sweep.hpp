@@ -100,8 +100,9 @@ std::pair<std::size_t, std::size_t> parse_shard(const std::string &spec,
                                                 const std::string &option = "--shard");
 
 // Checks every axis: known key, non-empty values, each value accepted by `pfr run` (parsing one
-// run per value, none run). Throws std::invalid_argument naming the key and value.
-void check_grid(const SweepGrid &g);
+// run per value, none run). Throws std::invalid_argument naming the key and value. Without
+// `run_outputs` (--run-reports) a run keeps no log or trace, so --log and --trace are refused.
+void check_grid(const SweepGrid &g, bool run_outputs = true);
 
 // Runs the runs i of the grid with i % shard_n == shard_k - 1 on `jobs` threads (0: every core),
 // SIL; a run that fails to start or ends badly is a row with its outcome. Without `reports_dir`
