@@ -38,19 +38,7 @@ struct TempDir {
 // A SIL run as `pfr run` makes it: OUT/run.lcmlog from log_run, then finish_run.
 Finished run_to(const RunArgs &a, const FinishOptions &fo) {
     prepare_run_dir(a.out);
-    RunSpec spec = make_spec(a);
-    spec.options.keep_trace = false;
-    EventLogWriter log(a.out + "/run.lcmlog");
-    Session s(spec);
-    log_run(s, log, a, "sil");
-    const RunResult r = run_sil(s);
-    log.close();
-    RunMeta meta;
-    meta.mode = "sil";
-    meta.outcome = to_string(r.outcome);
-    meta.message = r.message;
-    meta.plant_hash = r.command_hash;
-    return finish_run(a.out, meta, fo);
+    return finish_run(a.out, run_sil_logged(a, make_spec(a), a.out), fo);
 }
 
 RunArgs args(const std::string &path, const std::string &robot, const std::string &log,

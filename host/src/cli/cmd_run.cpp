@@ -47,15 +47,7 @@ std::string mil3(const nlohmann::json &v) {
 
 // SIL: the session in this process, logging to OUT/run.lcmlog.
 pfr::run::RunMeta run_sil(const pfr::run::RunArgs &a, const pfr::run::RunSpec &spec) {
-    pfr::run::EventLogWriter log(a.out + "/run.lcmlog");
-    pfr::run::RunSpec own = spec;
-    own.options.keep_trace = false; // the outputs are made from the log
-    pfr::run::Session session(own);
-    pfr::run::log_run(session, log, a, "sil");
-    const auto r = pfr::run::run_sil(session);
-    log.close();
-    return {"sil",  pfr::run::to_string(r.outcome), r.message, r.wall_time_s, r.command_hash,
-            nullptr};
+    return pfr::run::run_sil_logged(a, spec, a.out);
 }
 
 // HIL: pfr-mcu and pfr-plant as two processes (in a private network namespace unless --lcm-url).

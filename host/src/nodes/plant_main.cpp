@@ -56,9 +56,7 @@ int main(int argc, char **argv) {
         if (!no_publish) {
             // The bus carries every truth: a recording of it is a full log, whatever this
             // plant's own file keeps (without them, a recording replays like a commands log).
-            auto j = nlohmann::json::parse(ri.options_json);
-            j["log_level"] = "full";
-            ri.options_json = j.dump();
+            ri = pfr::run::as_full_log(ri);
         }
         hil.run_info.resize(static_cast<size_t>(ri.getEncodedSize()));
         ri.encode(hil.run_info.data(), 0, static_cast<int>(hil.run_info.size()));

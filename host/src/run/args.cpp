@@ -797,6 +797,13 @@ pfr::run_info_t log_run(Session &session, EventLogWriter &log, const RunArgs &a,
     return ri;
 }
 
+pfr::run_info_t as_full_log(pfr::run_info_t ri) {
+    auto j = nlohmann::json::parse(ri.options_json);
+    j["log_level"] = "full";
+    ri.options_json = j.dump();
+    return ri;
+}
+
 pfr::run_info_t make_run_info(const RunArgs &a, const RunSpec &spec, const std::string &mode) {
     pfr::run_info_t ri{};
     ri.utime = 0;

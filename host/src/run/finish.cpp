@@ -10,6 +10,7 @@
 #include "pfr/report/compare.hpp"
 #include "pfr/report/figures.hpp"
 #include "pfr/report/render.hpp"
+#include "pfr/run/sil.hpp"
 
 namespace pfr::run {
 
@@ -135,6 +136,22 @@ void add_files(pfr::report::Options &o, const std::string &run_dir, const std::s
     }
 }
 } // namespace
+
+RunMeta run_sil_logged(const RunArgs &a, RunSpec spec, const std::string &dir) {
+    EventLogWriter log(dir + "/run.lcmlog");
+    spec.options.keep_trace = false; // the outputs are made from the log
+    Session session(spec);
+    log_run(session, log, a, "sil");
+    const RunResult r = run_sil(session);
+    log.close();
+    RunMeta meta;
+    meta.mode = "sil";
+    meta.outcome = to_string(r.outcome);
+    meta.message = r.message;
+    meta.wall_time_s = r.wall_time_s;
+    meta.plant_hash = r.command_hash;
+    return meta;
+}
 
 FinishOptions finish_options(const RunArgs &a, bool report) {
     FinishOptions o;

@@ -142,16 +142,11 @@ SweepRow run_one(const SweepGrid &g, std::size_t index, const std::string &repor
         const std::string rel = run_report_dir(index);
         const std::string dir = reports_dir + "/" + rel;
         prepare_run_dir(dir);
-        EventLogWriter log(dir + "/run.lcmlog");
-        spec.options.keep_trace = false; // the outputs are made from the log
-        Session s(spec);
-        log_run(s, log, a, "sil");
-        const RunResult r = run_sil(s);
-        log.close();
-        meta.outcome = to_string(r.outcome);
-        meta.message = r.message;
-        meta.wall_time_s = r.wall_time_s;
-        meta.plant_hash = r.command_hash;
+        const RunMeta run = run_sil_logged(a, spec, dir);
+        meta.outcome = run.outcome;
+        meta.message = run.message;
+        meta.wall_time_s = run.wall_time_s;
+        meta.plant_hash = run.plant_hash;
         sum = finish_run(dir, meta, finish_options(a, true)).summary;
         row.report = rel + "/index.html";
     }

@@ -147,6 +147,9 @@ std::string log_level(const RunArgs &a, const RunSpec &spec);
 // Returns the PFR_RUN_INFO record it logged (the HIL plant publishes the same on the bus).
 pfr::run_info_t log_run(Session &session, EventLogWriter &log, const RunArgs &a,
                         const std::string &mode);
+// The same record for a recording that keeps every message (log_level "full"), e.g. the bus
+// copy a plant publishes with the truths; every other field unchanged.
+pfr::run_info_t as_full_log(pfr::run_info_t ri);
 
 // The run_info_t record that opens every log.
 pfr::run_info_t make_run_info(const RunArgs &a, const RunSpec &spec, const std::string &mode);

@@ -27,6 +27,10 @@ struct FinishOptions {
 Finished finish_run(const std::string &dir, const RunMeta &meta, const FinishOptions &o);
 // The options of `pfr run` that finish_run takes (--trace, --log none).
 FinishOptions finish_options(const RunArgs &a, bool report);
+// A SIL run of `spec` as `pfr run --mode sil` makes it: its messages logged to DIR/run.lcmlog at
+// a's --log level (log_run), no trace kept in memory (finish_run makes the outputs from the log).
+// Returns what finish_run takes of the run (mode sil, outcome, message, wall time, hash).
+RunMeta run_sil_logged(const RunArgs &a, RunSpec spec, const std::string &dir);
 
 // Renders the figures, CSVs and index.html of a run log into out_dir: the verdict and headline
 // figures of `summary` first, the tip's tolerance guides at summary's tolerance_mil, links to the
