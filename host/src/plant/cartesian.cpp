@@ -271,9 +271,6 @@ struct Pair {
 inline Pair pair_of(const Eigen::Vector3d &v) {
     return {ld(v.data()), v2d{v(2), 0.0}};
 }
-inline Pair pair_of(const double v[kLanes]) {
-    return {ld(v), ld(v + 2)};
-}
 inline void put(Eigen::Vector3d &v, const Pair &p) {
     st(v.data(), p.lo);
     v(2) = p.hi[0];
