@@ -1,8 +1,8 @@
 #!/bin/sh
 # Bounds the x86 instructions per tick that tools/callgrind-counts.py counts (callgrind Ir on the
 # circle: deterministic for a given compiler, unlike a time). The bounds are the counts measured
-# here (GCC 12, RelWithDebInfo, with fix.h's __int128 on x86: ctl_tick 602.8, plant step 146.0,
-# SIL core 1005.9, full SIL 1805.5) plus ~5 %: a change that makes a tick dearer fails here; the
+# here (GCC 12, RelWithDebInfo, with fix.h's __int128 on x86: ctl_tick 602.8, plant step 147.0,
+# SIL core 1006.9, full SIL 1806.5) plus ~5 %: a change that makes a tick dearer fails here; the
 # goals of issue 15 (500, 150, 800, 1300) are lower, and `make bench` reports where they stand.
 # SPDX-License-Identifier: MIT
 # Usage: instruction_counts.sh ROOT BIN_DIR

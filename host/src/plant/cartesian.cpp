@@ -271,6 +271,10 @@ struct Pair {
 inline Pair pair_of(const Eigen::Vector3d &v) {
     return {ld(v.data()), v2d{v(2), 0.0}};
 }
+// V/L per joint, the voltage's term of di/dt.
+inline Pair volts_over_l(const Eigen::Vector3d &volts, const CartesianModel::Coeffs &k) {
+    return {pair_of(volts).lo * ld(k.inv_l.data()), v2d{volts(2) * k.inv_l(2), 0.0}};
+}
 inline void put(Eigen::Vector3d &v, const Pair &p) {
     st(v.data(), p.lo);
     v(2) = p.hi[0];
@@ -360,8 +364,7 @@ StepStatus step_impl(const CartesianModel &model, CartesianState &state,
     const LtiMap &m = lti_map(model, h);
 
     Lanes x = load_state(state);
-    const Pair v_l = {pair_of(volts).lo * ld(k.inv_l.data()),
-                      v2d{volts(2) * k.inv_l(2), 0.0}}; // V/L
+    const Pair v_l = volts_over_l(volts, k);
     double tl_fixed[3];
     for (int j = 0; j < 3; ++j) {
         tl_fixed[j] = model.gravity_torque()(j) + tl_input(j);
@@ -410,7 +413,7 @@ void check_step_size(double dt, int substeps) {
 } // namespace detail
 
 CartesianStepper::CartesianStepper(const CartesianModel &model, double dt, int substeps)
-    : model_(&model), dt_(dt), substeps_(substeps), map_{}, load_{}, tl_fixed_{}, inv_l_{} {
+    : model_(&model), dt_(dt), substeps_(substeps), map_{}, load_{}, tl_fixed_{} {
     detail::check_step_size(dt, substeps);
     const CartesianModel::Coeffs &k = model.coeffs();
     const double h = dt / static_cast<double>(substeps);
@@ -420,7 +423,6 @@ CartesianStepper::CartesianStepper(const CartesianModel &model, double dt, int s
     for (int j = 0; j < 3; ++j) {
         // As step_impl computes TL for a zero tl_input, bit for bit.
         tl_fixed_[j] = model.gravity_torque()(j) + 0.0;
-        inv_l_[j] = k.inv_l(j);
     }
     alignas(16) double a_load[detail::kLanes];
     detail::held_load(k, tl_fixed_, a_load);
@@ -437,8 +439,7 @@ StepStatus CartesianStepper::step(CartesianState &state, const Eigen::Vector3d &
         return StepStatus::kNonFinite;
     }
     detail::Lanes x = detail::load_state(state);
-    const detail::Pair v_l = {detail::pair_of(volts).lo * detail::lda(inv_l_),
-                              detail::v2d{volts(2) * inv_l_[2], 0.0}}; // V/L
+    const detail::Pair v_l = detail::volts_over_l(volts, model_->coeffs());
     detail::advance(map_, v_l, load_, substeps_, x);
     return detail::store(state, x, tl_fixed_, volts) ? StepStatus::kOk : StepStatus::kNonFinite;
 }

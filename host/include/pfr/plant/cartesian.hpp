@@ -219,9 +219,8 @@ class CartesianStepper {
     double dt_;
     int substeps_;
     detail::LtiMap map_;
-    detail::LoadTerms load_;                   // for TL = the gravity torque (no profile)
-    double tl_fixed_[3];                       // that TL, oz-in
-    alignas(16) double inv_l_[detail::kLanes]; // 1/L per joint
+    detail::LoadTerms load_; // for TL = the gravity torque (no profile)
+    double tl_fixed_[3];     // that TL, oz-in
 };
 
 // Tip position and velocity per axis, inches and in/s: motor * RO (cartesian kinematics).
